@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The stationary separation experiment after Baader (1969), Huisman (1978) and Beck (1992),
+// DESIGN §2.3: fill the box with straw, let it settle, agitate it, release a grain layer on top
+// all at once (t = 0 of the curve), and record the separated grain fraction
+//   S(t) = separated grain mass / released grain mass
+// until duration_s or S ≥ stop_fraction. Pure computation: data leaves through ExperimentObserver.
+
+#include "winnow/engine/config.hpp"
+#include "winnow/engine/observer.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+namespace winnow::experiment {
+
+using engine::ConfigError;
+
+enum class SpreadKind : std::uint8_t { none, uniform, normal };
+
+/// Crop properties (the factors of a sensitivity study). Names follow the paper: L, R, e, E_b,
+/// E_e, ML, GR, GW.
+struct CropParameters {
+  double straw_length_m = 0.15;                ///< L
+  double straw_radius_m = 0.002;               ///< R (outer)
+  double straw_wall_m = 0.0003;                ///< e
+  double straw_bending_modulus_pa = 5.0e9;     ///< E_b
+  double straw_tensile_modulus_pa = 1.0e8;     ///< E_e (softened; bounds dt only)
+  double straw_shear_modulus_pa = 0.0;         ///< G for torsion (0 = off)
+  double straw_unit_mass_kg_per_m = 4.0e-4;    ///< ML
+  double straw_damping_ratio = 0.2;
+  int straw_segments = 8;
+  double grain_radius_m = 0.002;               ///< GR
+  double grain_mass_kg = 4.5e-5;               ///< GW
+  SpreadKind grain_radius_spread = SpreadKind::none;
+  double grain_radius_spread_m = 0.0;          ///< half-width (uniform) or standard deviation (normal)
+  double grain_youngs_modulus_pa = 5.0e7;
+  double straw_youngs_modulus_pa = 5.0e7;
+  double steel_youngs_modulus_pa = 5.0e7;
+  double grain_grain_friction = 0.5, grain_straw_friction = 0.5, grain_steel_friction = 0.4;
+  double straw_straw_friction = 0.6, straw_steel_friction = 0.4;
+  double grain_grain_restitution = 0.5, grain_straw_restitution = 0.4, grain_steel_restitution = 0.6;
+  double straw_straw_restitution = 0.3, straw_steel_restitution = 0.4;
+  double grain_rolling_friction = 0.0;
+};
+
+/// Experiment settings: the box, its motion, the amounts of crop, the timing.
+struct ExperimentSettings {
+  double box_length_x_m = 0.30;
+  double box_length_y_m = 0.30;
+  double box_height_m = 0.40;
+  engine::LateralBoundary lateral = engine::LateralBoundary::walls;
+  double aperture_m = 0.012;
+  double bar_width_m = 0.003;
+  double amplitude_m = 0.050;
+  double frequency_hz = 3.5;
+  double straw_area_density_kg_per_m2 = 1.5;
+  double grain_area_density_kg_per_m2 = 0.2;
+  double settle_s = 0.5;           ///< box still, straw falls onto the grating
+  double agitation_s = 2.0;        ///< box oscillates before the grain is released
+  double duration_s = 10.0;        ///< after release
+  double stop_fraction = 0.99;
+  double sample_interval_s = 0.01;
+  std::vector<double> snapshot_times_s;  ///< after release; snapshots reach the observer
+  engine::NormalModel normal_model = engine::NormalModel::hertz;
+  double dt_s = 0.0;               ///< 0 = choose: safety factor · critical step
+  std::uint64_t seed = 1;
+  int threads = 1;
+};
+
+struct ExperimentConfig {
+  CropParameters crop{};
+  ExperimentSettings settings{};
+};
+
+/// Every problem with the crop set and the settings, each naming its field (prefix "crop." or
+/// "settings."), including "straw does not fit in the box".
+[[nodiscard]] std::vector<ConfigError> validate(const ExperimentConfig& config);
+
+/// The shipped examples: "default" (DESIGN §2.3) and "small" (seconds to a minute on one core).
+[[nodiscard]] std::optional<ExperimentConfig> preset(std::string_view name);
+[[nodiscard]] std::vector<std::string> preset_names();
+
+struct CurvePoint {
+  double t_s = 0.0;        ///< since release
+  double fraction = 0.0;   ///< S(t)
+};
+
+struct StrawPass {
+  double t_s = 0.0;        ///< since release (negative: during settling/agitation)
+  double mass_kg = 0.0;
+};
+
+enum class Phase : std::uint8_t { filling, settling, agitating, separating, done };
+
+struct Progress {
+  Phase phase = Phase::filling;
+  double fraction_done = 0.0;      ///< of the whole run's simulated time, 0..1
+  double simulated_s = 0.0;        ///< total simulated time so far (all phases)
+  double separated_fraction = 0.0;
+  std::uint64_t steps = 0;
+};
+
+class ExperimentObserver {
+ public:
+  virtual ~ExperimentObserver() = default;
+  /// About every sample interval of simulated time.
+  virtual void on_progress(const Progress& /*progress*/) {}
+  /// New curve points since the last call (increments, in time order).
+  virtual void on_samples(std::span<const CurvePoint> /*points*/) {}
+  virtual void on_snapshot(const engine::Snapshot& /*snapshot*/) {}
+};
+
+struct ExperimentResult {
+  std::vector<CurvePoint> curve;       ///< S sampled every sample_interval_s from t = 0
+  std::vector<StrawPass> straw_passed;
+  double released_grain_mass_kg = 0.0;
+  std::size_t grain_count = 0;
+  std::size_t straw_count = 0;
+  double straw_mass_kg = 0.0;
+  bool reached_stop_fraction = false;
+  bool cancelled = false;
+  std::uint64_t steps = 0;
+  double dt_s = 0.0;
+};
+
+/// Runs the whole experiment. Throws engine::InvalidConfig when validate() finds problems.
+/// Returns early with cancelled = true when stop is requested.
+ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer,
+                                std::stop_token stop = {});
+
+}  // namespace winnow::experiment

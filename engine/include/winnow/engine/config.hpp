@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The value that describes one whole simulation, in SI units. Built at the edge (JSON, see
+// config/), checked once by validate(), then handed to Simulation and never changed. Nothing in
+// the engine reads a string to choose a model: choices are enums.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace winnow::engine {
+
+using Vec3 = Eigen::Vector3d;
+
+/// The three materials of the separation experiment.
+enum class Material : std::uint8_t { grain = 0, straw = 1, steel = 2 };
+inline constexpr std::size_t material_count = 3;
+
+/// Elastic properties of one material.
+struct MaterialProperties {
+  double youngs_modulus_pa = 5.0e7;  ///< softened contact modulus (DEM practice, DESIGN §2.2)
+  double poisson_ratio = 0.3;
+};
+
+/// Properties of one pair of materials.
+struct PairProperties {
+  double friction = 0.5;          ///< Coulomb coefficient μ [-]
+  double restitution = 0.5;       ///< normal coefficient of restitution e ∈ (0, 1] [-]
+  double rolling_friction = 0.0;  ///< constant-torque rolling resistance μ_r [-] (0 = off)
+};
+
+enum class NormalModel : std::uint8_t {
+  hertz,   ///< Hertz normal + Mindlin tangential, Tsuji/Antypov damping (restitution ~ independent of speed)
+  linear,  ///< linear spring-dashpot normal + linear tangential spring
+};
+
+struct ContactSettings {
+  NormalModel normal_model = NormalModel::hertz;
+  std::array<MaterialProperties, material_count> materials{};
+  /// Symmetric table indexed [a][b] by Material; validate() checks symmetry.
+  std::array<std::array<PairProperties, material_count>, material_count> pairs{};
+  /// Linear model only: normal stiffness k_n [N/m]; tangential k_t = tangential_stiffness_ratio · k_n.
+  double linear_normal_stiffness_n_per_m = 1.0e4;
+  double tangential_stiffness_ratio = 2.0 / 7.0;
+
+  [[nodiscard]] const PairProperties& pair(Material a, Material b) const {
+    return pairs[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+  }
+};
+
+/// Vertical sinusoidal motion of the whole box: z(t) = amplitude · sin(2π f t + phase).
+struct OscillationSettings {
+  double amplitude_m = 0.050;
+  double frequency_hz = 3.5;
+  double phase_rad = 0.0;
+  bool enabled = true;  ///< false: the box stands still (filling, settling)
+};
+
+/// Floor of the box: square apertures between bars of square cross-section. With
+/// enabled = false the floor is a solid plane.
+struct GratingSettings {
+  bool enabled = true;
+  double aperture_m = 0.012;   ///< clear width of one square opening
+  double bar_width_m = 0.003;  ///< width (and height) of one bar
+};
+
+enum class LateralBoundary : std::uint8_t {
+  walls,     ///< four side walls (steel)
+  periodic,  ///< periodic in x and y (a representative patch without wall effects)
+};
+
+/// The box: footprint [0, length_x] × [0, length_y], floor (bar tops) at z = 0 in the box frame,
+/// open top at height_m (a lid closes it when closed_top is set). The box frame moves vertically.
+struct BoxSettings {
+  double length_x_m = 0.30;
+  double length_y_m = 0.30;
+  double height_m = 0.40;
+  bool closed_top = false;
+  LateralBoundary lateral = LateralBoundary::walls;
+  GratingSettings grating{};
+  OscillationSettings oscillation{};
+};
+
+/// Properties of one straw, a hollow tube (DESIGN §2.1):
+///   I_b = π/4 · (R⁴ − (R−e)⁴),  A = π (R² − (R−e)²),  l = L / segments,
+///   k_e = E_e A / l (axial), k_b = E_b I_b / l (bending, per joint), k_t = G · 2 I_b / l (torsion).
+struct StrawProperties {
+  double outer_radius_m = 0.002;             ///< R
+  double wall_m = 0.0003;                    ///< e, 0 < e ≤ R
+  double unit_mass_kg_per_m = 4.0e-4;        ///< ML
+  double tensile_modulus_pa = 1.0e8;         ///< E_e, softened (only bounds dt)
+  double bending_modulus_pa = 5.0e9;         ///< E_b
+  double shear_modulus_pa = 0.0;             ///< G for torsion (0 = no torsion springs)
+  double damping_ratio = 0.2;                ///< viscous damping of every internal spring
+};
+
+/// One straw: its node positions (segments = nodes − 1, all of equal rest length, taken from the
+/// initial positions) and its node velocities (empty = at rest).
+struct StrawSpec {
+  std::vector<Vec3> nodes;
+  std::vector<Vec3> velocities;
+  StrawProperties properties{};
+};
+
+/// One sphere (a grain kernel).
+struct SphereSpec {
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  double radius_m = 0.002;
+  double mass_kg = 4.5e-5;
+  Material material = Material::grain;
+};
+
+struct IntegrationSettings {
+  double dt_s = 1.0e-5;
+  double neighbour_skin_m = 0.0004;  ///< Verlet skin: the list is rebuilt when a body moved skin/2
+  /// dt must not exceed safety_factor · (the stiffest spring's or contact's critical step)
+  double dt_safety_factor = 0.5;
+  int threads = 1;
+};
+
+/// Everything one simulation needs. Positions are in the box frame at t = 0.
+struct SimulationConfig {
+  IntegrationSettings integration{};
+  Vec3 gravity_m_per_s2{0.0, 0.0, -9.81};
+  ContactSettings contact{};
+  BoxSettings box{};
+  std::vector<SphereSpec> spheres;
+  std::vector<StrawSpec> straws;
+  /// A body whose lowest point is this far below the floor is taken out and reported passed.
+  /// Spheres: centre below −(radius + pass_depth_m); straw: every node below −pass_depth_m.
+  double pass_depth_m = 0.0;
+};
+
+/// One problem found by validate(): which field, what it held, what was expected.
+struct ConfigError {
+  std::string field;     ///< dotted path, e.g. "straws[3].properties.wall_m"
+  std::string value;     ///< the offending value as text
+  std::string expected;  ///< e.g. "> 0 and ≤ outer_radius_m (0.002)"
+  [[nodiscard]] std::string message() const { return field + " = " + value + ": expected " + expected; }
+};
+
+/// Checks every field; returns all problems (empty = valid). Includes the time-step check:
+/// dt_s above the stable limit gives an error whose `expected` names the largest stable value.
+[[nodiscard]] std::vector<ConfigError> validate(const SimulationConfig& config);
+
+/// The largest stable time step of this configuration (before the safety factor), from the
+/// stiffest contact (Hertz at the largest expected impact speed, or the linear k_n) and the
+/// stiffest straw spring (axial, bending) on the lightest node.
+[[nodiscard]] double critical_time_step_s(const SimulationConfig& config);
+
+}  // namespace winnow::engine

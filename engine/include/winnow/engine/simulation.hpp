@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// One DEM simulation of spheres and straws in an oscillating grating box.
+//
+// Life of a time step (velocity Verlet, `dt` an argument):
+//   first half: v += a dt/2, x += v dt (and ω for spheres)
+//   → move the box to z(t + dt)
+//   → rebuild neighbour lists if some body moved more than skin/2 since the last build
+//   → forces: gravity, contacts (sphere–sphere, sphere–segment, segment–segment, walls, bars),
+//     straw internals (axial, bending, torsion, damping)
+//   → second half: v += a dt/2
+//   → remove and report bodies that passed the grating → observer
+//
+// Determinism: the same config and thread count give the same trajectory bit for bit.
+
+#include "winnow/engine/config.hpp"
+#include "winnow/engine/observer.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stop_token>
+#include <vector>
+
+namespace winnow::engine {
+
+/// Thrown by Simulation's constructor when validate() finds problems.
+class InvalidConfig : public std::exception {
+ public:
+  explicit InvalidConfig(std::vector<ConfigError> errors);
+  [[nodiscard]] const char* what() const noexcept override { return m_what.c_str(); }
+  [[nodiscard]] const std::vector<ConfigError>& errors() const { return m_errors; }
+
+ private:
+  std::vector<ConfigError> m_errors;
+  std::string m_what;
+};
+
+class Simulation {
+ public:
+  /// Validates the config (throws InvalidConfig) and sets up the bodies.
+  explicit Simulation(SimulationConfig config);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Advances one step of dt_s (must not exceed the validated stable step).
+  void step(double dt_s, Observer* observer = nullptr);
+  /// Advances `steps` steps of the configured dt; stops early (between steps) when stop is requested.
+  /// Returns the number of steps done.
+  std::uint64_t run(std::uint64_t steps, Observer& observer, std::stop_token stop = {});
+
+  /// Adds bodies between steps (e.g. releasing the grain layer). Returns the new bodies' ids.
+  /// Each added body is validated like the initial ones (throws InvalidConfig).
+  std::vector<std::uint32_t> add_spheres(std::span<const SphereSpec> spheres);
+  std::vector<std::uint32_t> add_straws(std::span<const StrawSpec> straws);
+
+  /// Switches the box motion (e.g. still while settling, oscillating while agitating).
+  /// The phase is relative to the current time: z = A sin(2π f (t − t_now) + phase).
+  void set_oscillation(const OscillationSettings& oscillation);
+
+  [[nodiscard]] double time_s() const;
+  [[nodiscard]] std::uint64_t step_count() const;
+  [[nodiscard]] double dt_s() const;
+  [[nodiscard]] double box_z_m() const;
+  [[nodiscard]] double kinetic_energy_j() const;
+  [[nodiscard]] std::size_t sphere_count() const;  ///< still in the box
+  [[nodiscard]] std::size_t straw_count() const;
+  /// Highest point of any straw (node z + outer radius) in the box frame; −inf without straws.
+  [[nodiscard]] double highest_straw_point_m() const;
+  [[nodiscard]] Snapshot snapshot() const;
+  [[nodiscard]] const SimulationConfig& config() const;
+
+  // Read access for tests and analysis, in the box frame, indexed by current storage order.
+  [[nodiscard]] std::span<const Vec3> sphere_positions() const;
+  [[nodiscard]] std::span<const Vec3> sphere_velocities() const;
+  [[nodiscard]] std::span<const Vec3> sphere_angular_velocities() const;
+  [[nodiscard]] std::span<const Vec3> straw_node_positions() const;   ///< all straws' nodes, concatenated
+  [[nodiscard]] std::span<const Vec3> straw_node_velocities() const;
+  /// Applies an external force on one straw node (global node index), kept until changed; and
+  /// pins nodes in place (velocity held at zero). For bending and vibration tests.
+  void set_node_external_force(std::size_t node, const Vec3& force_n);
+  void set_node_fixed(std::size_t node, bool fixed);
+  /// The same for spheres (index in storage order).
+  void set_sphere_external_force(std::size_t sphere, const Vec3& force_n);
+
+  /// Number of candidate pairs in the current neighbour lists, by kind (for tests: the search is
+  /// compared with brute force over all pairs within the cut-off distance).
+  struct NeighbourPairs {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> sphere_sphere;    ///< sphere ids
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> sphere_segment;   ///< sphere id, segment index
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> segment_segment;  ///< segment indices
+  };
+  /// Pairs whose surfaces are closer than the skin; from the list (search) or brute force.
+  [[nodiscard]] NeighbourPairs neighbour_pairs(bool brute_force) const;
+
+  /// Approximate bytes of engine state per body (positions, velocities, lists, history).
+  [[nodiscard]] std::size_t memory_bytes() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> m_state;
+};
+
+}  // namespace winnow::engine
