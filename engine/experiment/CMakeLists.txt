@@ -1,0 +1,10 @@
+# SPDX-License-Identifier: MIT
+# The separation experiment and the virtual straw bending test, on top of the engine. Pure computation.
+add_library(winnow_experiment
+  src/experiment.cpp
+  src/bending_test.cpp
+)
+add_library(winnow::experiment ALIAS winnow_experiment)
+target_include_directories(winnow_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(winnow_experiment PUBLIC winnow::engine)
+winnow_target_defaults(winnow_experiment)
