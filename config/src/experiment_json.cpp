@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/config/experiment_json.hpp"
+
+#include "winnow/experiment/fields.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace winnow::config {
+namespace {
+
+using engine::ConfigError;
+using nlohmann::json;
+
+std::string describe(const json& value) {
+  std::string text = value.dump();
+  constexpr std::size_t max_length = 80;  // a 10 MB string must not become a 10 MB message
+  if (text.size() > max_length) text = text.substr(0, max_length) + "…";
+  return text;
+}
+
+// Reads one field into `member`, appending an error on a wrong type. Integers must be integral.
+struct FieldReader {
+  const json& object;
+  const std::string& prefix;
+  bool strict;  // no base: every field required
+  std::vector<ConfigError>& errors;
+  std::set<std::string> seen{};
+
+  template <class T>
+  void operator()(const char* name, T& member) {
+    seen.insert(name);
+    const std::string field = prefix + "." + name;
+    auto it = object.find(name);
+    if (it == object.end()) {
+      if (strict) errors.push_back({field, "(missing)", "a value (or a \"preset\" to take defaults from)"});
+      return;
+    }
+    read(field, *it, member);
+  }
+
+  void read(const std::string& field, const json& v, double& out) {
+    if (!v.is_number()) return errors.push_back({field, describe(v), "a number"});
+    out = v.get<double>();
+  }
+  void read(const std::string& field, const json& v, int& out) {
+    if (!v.is_number_integer()) return errors.push_back({field, describe(v), "an integer"});
+    const auto value = v.get<long long>();
+    if (value < INT32_MIN || value > INT32_MAX) return errors.push_back({field, describe(v), "a 32-bit integer"});
+    out = static_cast<int>(value);
+  }
+  void read(const std::string& field, const json& v, std::uint64_t& out) {
+    if (!v.is_number_unsigned()) return errors.push_back({field, describe(v), "a non-negative integer"});
+    out = v.get<std::uint64_t>();
+  }
+  void read(const std::string& field, const json& v, std::vector<double>& out) {
+    if (!v.is_array()) return errors.push_back({field, describe(v), "an array of numbers"});
+    std::vector<double> values;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number()) return errors.push_back({field + "[" + std::to_string(i) + "]", describe(v[i]), "a number"});
+      values.push_back(v[i].get<double>());
+    }
+    out = std::move(values);
+  }
+  template <class Enum>
+    requires std::is_enum_v<Enum>
+  void read(const std::string& field, const json& v, Enum& out) {
+    if (!v.is_string() || !experiment::from_string(v.get_ref<const std::string&>(), out)) {
+      return errors.push_back({field, describe(v), allowed_names(out)});
+    }
+  }
+  static std::string allowed_names(experiment::SpreadKind) { return "one of \"none\", \"uniform\", \"normal\""; }
+  static std::string allowed_names(engine::LateralBoundary) { return "one of \"walls\", \"periodic\""; }
+  static std::string allowed_names(engine::NormalModel) { return "one of \"hertz\", \"linear\""; }
+
+  void report_unknown(std::initializer_list<const char*> also_allowed = {}) {
+    for (const auto& [key, value] : object.items()) {
+      bool allowed = seen.contains(key);
+      for (const char* extra : also_allowed) allowed = allowed || key == extra;
+      if (!allowed) errors.push_back({prefix + "." + key, describe(value), "no such field (misspelt?)"});
+    }
+  }
+};
+
+template <class Struct>
+Struct struct_from_json(const json& object, const Struct* base, const std::string& prefix,
+                        std::vector<ConfigError>& errors) {
+  Struct result = base ? *base : Struct{};
+  if (!object.is_object()) {
+    errors.push_back({prefix, describe(object), "an object"});
+    return result;
+  }
+  FieldReader reader{object, prefix, base == nullptr, errors};
+  experiment::visit_fields(result, reader);
+  reader.report_unknown();
+  return result;
+}
+
+struct FieldWriter {
+  json& object;
+  template <class T>
+  void operator()(const char* name, const T& member) {
+    if constexpr (std::is_enum_v<T>) {
+      object[name] = experiment::to_string(member);
+    } else {
+      object[name] = member;
+    }
+  }
+};
+
+std::string joined(const std::vector<ConfigError>& errors) {
+  std::string text;
+  for (const auto& e : errors) text += (text.empty() ? "" : "\n") + e.message();
+  return text;
+}
+
+}  // namespace
+
+ConfigErrors::ConfigErrors(std::vector<engine::ConfigError> errors)
+    : std::runtime_error(joined(errors)), m_errors(std::move(errors)) {}
+
+experiment::CropParameters crop_from_json(const json& object, const experiment::CropParameters* base,
+                                          const std::string& prefix, std::vector<ConfigError>& errors) {
+  return struct_from_json(object, base, prefix, errors);
+}
+
+experiment::ExperimentSettings settings_from_json(const json& object, const experiment::ExperimentSettings* base,
+                                                  const std::string& prefix, std::vector<ConfigError>& errors) {
+  return struct_from_json(object, base, prefix, errors);
+}
+
+experiment::ExperimentConfig experiment_from_json(const json& document) {
+  std::vector<ConfigError> errors;
+  if (!document.is_object()) throw ConfigErrors({{"(document)", describe(document), "a JSON object"}});
+
+  std::optional<experiment::ExperimentConfig> base;
+  if (auto it = document.find("preset"); it != document.end()) {
+    if (it->is_string()) base = experiment::preset(it->get_ref<const std::string&>());
+    if (!base) {
+      std::string names;
+      for (const auto& n : experiment::preset_names()) names += (names.empty() ? "\"" : ", \"") + n + "\"";
+      throw ConfigErrors({{"preset", describe(*it), "one of " + names}});
+    }
+  }
+  for (const auto& [key, value] : document.items()) {
+    if (key != "preset" && key != "crop" && key != "settings") {
+      errors.push_back({key, describe(value), "no such field (the document holds \"preset\", \"crop\", \"settings\")"});
+    }
+  }
+  experiment::ExperimentConfig config = base.value_or(experiment::ExperimentConfig{});
+  const json empty = json::object();
+  auto section = [&](const char* name) -> const json& {
+    auto it = document.find(name);
+    if (it != document.end()) return *it;
+    if (!base) errors.push_back({name, "(missing)", "an object (or a \"preset\" to take defaults from)"});
+    return empty;
+  };
+  config.crop = crop_from_json(section("crop"), base ? &base->crop : nullptr, "crop", errors);
+  config.settings = settings_from_json(section("settings"), base ? &base->settings : nullptr, "settings", errors);
+  if (errors.empty()) errors = experiment::validate(config);
+  if (!errors.empty()) throw ConfigErrors(std::move(errors));
+  return config;
+}
+
+json to_json(const experiment::CropParameters& crop) {
+  json object = json::object();
+  experiment::visit_fields(crop, FieldWriter{object});
+  return object;
+}
+
+json to_json(const experiment::ExperimentSettings& settings) {
+  json object = json::object();
+  experiment::visit_fields(settings, FieldWriter{object});
+  return object;
+}
+
+json to_json(const experiment::ExperimentConfig& config) {
+  return json{{"crop", to_json(config.crop)}, {"settings", to_json(config.settings)}};
+}
+
+}  // namespace winnow::config
