@@ -1,1 +1,568 @@
 // SPDX-License-Identifier: MIT
+#include "winnow/experiment/experiment.hpp"
+
+#include "winnow/engine/simulation.hpp"
+#include "winnow/experiment/fields.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+namespace winnow::experiment {
+namespace {
+
+using engine::Vec3;
+
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(6);
+  out << value;
+  return out.str();
+}
+
+// Collects range errors with the field's full name.
+class Checker {
+ public:
+  explicit Checker(std::vector<ConfigError>& errors) : m_errors(errors) {}
+
+  void positive(const std::string& field, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) fail(field, value, "> 0");
+  }
+  void non_negative(const std::string& field, double value) {
+    if (!(value >= 0.0) || !std::isfinite(value)) fail(field, value, "≥ 0");
+  }
+  void in_range(const std::string& field, double value, double low, double high, bool low_open = false) {
+    const bool above_low = low_open ? value > low : value >= low;
+    if (!std::isfinite(value) || !above_low || value > high) {
+      fail(field, value, std::string(low_open ? "in (" : "in [") + number(low) + ", " + number(high) + "]");
+    }
+  }
+  void fail(const std::string& field, double value, const std::string& expected) {
+    m_errors.push_back({field, number(value), expected});
+  }
+  void fail(const std::string& field, const std::string& value, const std::string& expected) {
+    m_errors.push_back({field, value, expected});
+  }
+
+ private:
+  std::vector<ConfigError>& m_errors;
+};
+
+double footprint_m2(const ExperimentSettings& s) { return s.box_length_x_m * s.box_length_y_m; }
+
+double straw_mass_kg(const CropParameters& c) { return c.straw_length_m * c.straw_unit_mass_kg_per_m; }
+
+std::size_t straw_count_for(const ExperimentConfig& config) {
+  return static_cast<std::size_t>(
+      std::llround(config.settings.straw_area_density_kg_per_m2 * footprint_m2(config.settings) /
+                   straw_mass_kg(config.crop)));
+}
+
+std::size_t grain_count_for(const ExperimentConfig& config) {
+  return static_cast<std::size_t>(std::llround(config.settings.grain_area_density_kg_per_m2 *
+                                               footprint_m2(config.settings) / config.crop.grain_mass_kg));
+}
+
+// Straws are laid in horizontal layers this far apart (centre to centre, as a multiple of 2R):
+// a small gap so that no two straws overlap when placed.
+constexpr double layer_spacing_factor = 1.1;
+// Fraction of a layer's area that random placement fills before it gives up (random sequential
+// adsorption of needles jams well below close packing).
+constexpr double layer_fill_fraction = 0.35;
+
+// Estimated height of the straw fill before it settles, for the "does it fit" check.
+double fill_height_m(const ExperimentConfig& config) {
+  const auto& c = config.crop;
+  const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
+  const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
+  const double layers = std::ceil(static_cast<double>(straw_count_for(config)) / per_layer);
+  return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
+}
+
+engine::PairProperties pair(double friction, double restitution, double rolling = 0.0) {
+  return {friction, restitution, rolling};
+}
+
+engine::StrawProperties straw_properties(const CropParameters& c) {
+  engine::StrawProperties p;
+  p.outer_radius_m = c.straw_radius_m;
+  p.wall_m = c.straw_wall_m;
+  p.unit_mass_kg_per_m = c.straw_unit_mass_kg_per_m;
+  p.tensile_modulus_pa = c.straw_tensile_modulus_pa;
+  p.bending_modulus_pa = c.straw_bending_modulus_pa;
+  p.shear_modulus_pa = c.straw_shear_modulus_pa;
+  p.damping_ratio = c.straw_damping_ratio;
+  return p;
+}
+
+double max_grain_radius_m(const CropParameters& c) {
+  switch (c.grain_radius_spread) {
+    case SpreadKind::none: return c.grain_radius_m;
+    case SpreadKind::uniform: return c.grain_radius_m + c.grain_radius_spread_m;
+    case SpreadKind::normal: return c.grain_radius_m + 3.0 * c.grain_radius_spread_m;  // truncated at 3σ
+  }
+  return c.grain_radius_m;
+}
+
+double min_grain_radius_m(const CropParameters& c) {
+  return 2.0 * c.grain_radius_m - max_grain_radius_m(c);
+}
+
+// The engine configuration of the box and the materials, without bodies.
+engine::SimulationConfig base_simulation(const ExperimentConfig& config) {
+  const auto& c = config.crop;
+  const auto& s = config.settings;
+  engine::SimulationConfig sim;
+  sim.integration.threads = s.threads;
+  sim.contact.normal_model = s.normal_model;
+  using engine::Material;
+  auto& m = sim.contact.materials;
+  m[static_cast<std::size_t>(Material::grain)].youngs_modulus_pa = c.grain_youngs_modulus_pa;
+  m[static_cast<std::size_t>(Material::straw)].youngs_modulus_pa = c.straw_youngs_modulus_pa;
+  m[static_cast<std::size_t>(Material::steel)].youngs_modulus_pa = c.steel_youngs_modulus_pa;
+  auto set = [&sim](Material a, Material b, engine::PairProperties p) {
+    sim.contact.pairs[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = p;
+    sim.contact.pairs[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] = p;
+  };
+  set(Material::grain, Material::grain, pair(c.grain_grain_friction, c.grain_grain_restitution, c.grain_rolling_friction));
+  set(Material::grain, Material::straw, pair(c.grain_straw_friction, c.grain_straw_restitution, c.grain_rolling_friction));
+  set(Material::grain, Material::steel, pair(c.grain_steel_friction, c.grain_steel_restitution, c.grain_rolling_friction));
+  set(Material::straw, Material::straw, pair(c.straw_straw_friction, c.straw_straw_restitution));
+  set(Material::straw, Material::steel, pair(c.straw_steel_friction, c.straw_steel_restitution));
+  set(Material::steel, Material::steel, pair(0.5, 0.5));  // never used: steel bodies do not move
+  sim.box.length_x_m = s.box_length_x_m;
+  sim.box.length_y_m = s.box_length_y_m;
+  sim.box.height_m = s.box_height_m;
+  sim.box.lateral = s.lateral;
+  sim.box.grating.enabled = true;
+  sim.box.grating.aperture_m = s.aperture_m;
+  sim.box.grating.bar_width_m = s.bar_width_m;
+  sim.box.oscillation.amplitude_m = s.amplitude_m;
+  sim.box.oscillation.frequency_hz = s.frequency_hz;
+  sim.box.oscillation.enabled = false;  // still while filling and settling
+  return sim;
+}
+
+// One straw of the crop set, lying along `direction` through `centre`.
+engine::StrawSpec make_straw(const CropParameters& c, const Vec3& centre, const Vec3& direction) {
+  engine::StrawSpec straw;
+  straw.properties = straw_properties(c);
+  const double l = c.straw_length_m / c.straw_segments;
+  const Vec3 start = centre - 0.5 * c.straw_length_m * direction;
+  for (int i = 0; i <= c.straw_segments; ++i) straw.nodes.push_back(start + (i * l) * direction);
+  return straw;
+}
+
+// A representative scene (one straw, one kernel of the smallest radius) for the time-step limit.
+engine::SimulationConfig probe_simulation(const ExperimentConfig& config) {
+  engine::SimulationConfig sim = base_simulation(config);
+  const Vec3 centre(0.5 * config.settings.box_length_x_m, 0.5 * config.settings.box_length_y_m,
+                    0.5 * config.settings.box_height_m);
+  sim.straws.push_back(make_straw(config.crop, centre, Vec3::UnitX()));
+  engine::SphereSpec grain;
+  grain.radius_m = min_grain_radius_m(config.crop);
+  grain.mass_kg = config.crop.grain_mass_kg * std::pow(grain.radius_m / config.crop.grain_radius_m, 3);
+  grain.position = centre + Vec3(0, 0, 0.1 * config.settings.box_height_m);
+  sim.spheres.push_back(grain);
+  return sim;
+}
+
+// Squared distance between segments [p0,p1] and [q0,q1] (clamped closest points).
+double segment_distance_squared(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double c = d1.dot(r), b = d1.dot(d2);
+  const double denom = a * e - b * b;
+  double s = denom > 1e-30 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return (p0 + s * d1 - (q0 + t * d2)).squaredNorm();
+}
+
+struct PlacedStraw {
+  Vec3 a, b;
+};
+
+// Lays `count` straight straws without overlap in horizontal layers (random centre, random
+// azimuth, a small random tilt), the first layer just above the grating.
+std::vector<engine::StrawSpec> fill_straws(const ExperimentConfig& config, std::size_t count, std::mt19937_64& rng) {
+  const auto& c = config.crop;
+  const auto& s = config.settings;
+  const double spacing = layer_spacing_factor * 2.0 * c.straw_radius_m;
+  const double margin = c.straw_radius_m * 1.05;
+  const double half = 0.5 * c.straw_length_m;
+  // Tilt small enough that a straw stays within its layer's slab.
+  const double max_tilt = std::asin(std::min(1.0, 0.5 * (spacing - 2.0 * c.straw_radius_m) / half));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<engine::StrawSpec> straws;
+  std::vector<PlacedStraw> layer, previous;
+  double z = c.straw_radius_m * 1.05;
+  constexpr int attempts_per_straw = 200;
+  int failures = 0;
+  while (straws.size() < count) {
+    const double azimuth = 2.0 * std::numbers::pi * unit(rng);
+    const double tilt = max_tilt * (2.0 * unit(rng) - 1.0);
+    const Vec3 dir(std::cos(azimuth) * std::cos(tilt), std::sin(azimuth) * std::cos(tilt), std::sin(tilt));
+    const double ex = std::abs(dir.x()) * half + margin, ey = std::abs(dir.y()) * half + margin;
+    bool placed = false;
+    if (2.0 * ex < s.box_length_x_m && 2.0 * ey < s.box_length_y_m) {
+      const Vec3 centre(ex + (s.box_length_x_m - 2.0 * ex) * unit(rng), ey + (s.box_length_y_m - 2.0 * ey) * unit(rng), z);
+      const PlacedStraw candidate{centre - half * dir, centre + half * dir};
+      const double min_gap2 = std::pow(2.0 * c.straw_radius_m * 1.02, 2);
+      auto clear = [&](const std::vector<PlacedStraw>& others) {
+        return std::all_of(others.begin(), others.end(), [&](const PlacedStraw& o) {
+          return segment_distance_squared(candidate.a, candidate.b, o.a, o.b) > min_gap2;
+        });
+      };
+      if (clear(layer) && clear(previous)) {
+        layer.push_back(candidate);
+        straws.push_back(make_straw(c, centre, dir));
+        placed = true;
+        failures = 0;
+      }
+    }
+    if (!placed && ++failures > attempts_per_straw) {  // layer is full: start the next one
+      previous = std::move(layer);
+      layer.clear();
+      z += spacing;
+      failures = 0;
+    }
+  }
+  return straws;
+}
+
+double grain_radius_sample(const CropParameters& c, std::mt19937_64& rng) {
+  switch (c.grain_radius_spread) {
+    case SpreadKind::none: return c.grain_radius_m;
+    case SpreadKind::uniform:
+      return std::uniform_real_distribution<double>(c.grain_radius_m - c.grain_radius_spread_m,
+                                                    c.grain_radius_m + c.grain_radius_spread_m)(rng);
+    case SpreadKind::normal: {
+      std::normal_distribution<double> normal(c.grain_radius_m, c.grain_radius_spread_m);
+      for (;;) {  // truncated at ±3σ so no kernel is absurdly small or large
+        const double r = normal(rng);
+        if (std::abs(r - c.grain_radius_m) <= 3.0 * c.grain_radius_spread_m) return r;
+      }
+    }
+  }
+  return c.grain_radius_m;
+}
+
+// The grain layer: a square lattice with jitter, in as many layers as needed, the lowest just above
+// `floor_z` (world frame), at rest. Kernel mass scales with r³ (constant kernel density).
+std::vector<engine::SphereSpec> grain_layer(const ExperimentConfig& config, std::size_t count, double floor_z,
+                                            std::mt19937_64& rng) {
+  const auto& c = config.crop;
+  const auto& s = config.settings;
+  const double r_max = max_grain_radius_m(c);
+  const double pitch = 2.0 * r_max * 1.15;
+  const auto nx = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_x_m - 2.0 * r_max) / pitch));
+  const auto ny = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_y_m - 2.0 * r_max) / pitch));
+  const double jitter = 0.5 * (pitch - 2.0 * r_max);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  // Cells of the lattice are taken in a seeded random order so that a partial layer is spread out.
+  std::vector<std::size_t> cells(nx * ny);
+  for (std::size_t i = 0; i < cells.size(); ++i) cells[i] = i;
+  std::vector<engine::SphereSpec> grains;
+  for (std::size_t level = 0; grains.size() < count; ++level) {
+    std::shuffle(cells.begin(), cells.end(), rng);
+    for (std::size_t cell = 0; cell < cells.size() && grains.size() < count; ++cell) {
+      const double x0 = (s.box_length_x_m - static_cast<double>(nx - 1) * pitch) / 2.0;
+      const double y0 = (s.box_length_y_m - static_cast<double>(ny - 1) * pitch) / 2.0;
+      engine::SphereSpec g;
+      g.radius_m = grain_radius_sample(c, rng);
+      g.mass_kg = c.grain_mass_kg * std::pow(g.radius_m / c.grain_radius_m, 3);
+      g.position = Vec3(x0 + static_cast<double>(cells[cell] % nx) * pitch + jitter * unit(rng),
+                        y0 + static_cast<double>(cells[cell] / nx) * pitch + jitter * unit(rng),
+                        floor_z + r_max * 1.1 + static_cast<double>(level) * pitch);
+      g.material = engine::Material::grain;
+      grains.push_back(g);
+    }
+  }
+  return grains;
+}
+
+// Counts what passes the grating, and forwards nothing else.
+class PassCounter final : public engine::Observer {
+ public:
+  explicit PassCounter(double release_time_s) : m_release_time_s(release_time_s) {}
+  void on_passed(const engine::PassedBody& body) override {
+    if (body.kind == engine::BodyKind::sphere) {
+      m_grain_mass_kg += body.mass_kg;
+    } else {
+      straw_passed.push_back({body.time_s - m_release_time_s, body.mass_kg});
+    }
+  }
+  void set_release_time(double t) { m_release_time_s = t; }
+  [[nodiscard]] double grain_mass_kg() const { return m_grain_mass_kg; }
+  std::vector<StrawPass> straw_passed;
+
+ private:
+  double m_release_time_s;
+  double m_grain_mass_kg = 0.0;
+};
+
+}  // namespace
+
+bool from_string(std::string_view name, SpreadKind& out) {
+  for (auto k : {SpreadKind::none, SpreadKind::uniform, SpreadKind::normal}) {
+    if (name == to_string(k)) return out = k, true;
+  }
+  return false;
+}
+bool from_string(std::string_view name, engine::LateralBoundary& out) {
+  for (auto k : {engine::LateralBoundary::walls, engine::LateralBoundary::periodic}) {
+    if (name == to_string(k)) return out = k, true;
+  }
+  return false;
+}
+bool from_string(std::string_view name, engine::NormalModel& out) {
+  for (auto k : {engine::NormalModel::hertz, engine::NormalModel::linear}) {
+    if (name == to_string(k)) return out = k, true;
+  }
+  return false;
+}
+
+std::vector<ConfigError> validate(const ExperimentConfig& config) {
+  std::vector<ConfigError> errors;
+  Checker check(errors);
+  const auto& c = config.crop;
+  const auto& s = config.settings;
+
+  check.positive("crop.straw_length_m", c.straw_length_m);
+  check.positive("crop.straw_radius_m", c.straw_radius_m);
+  if (!(c.straw_wall_m > 0.0 && c.straw_wall_m <= c.straw_radius_m)) {
+    check.fail("crop.straw_wall_m", c.straw_wall_m, "> 0 and ≤ crop.straw_radius_m (" + number(c.straw_radius_m) + ")");
+  }
+  check.positive("crop.straw_bending_modulus_pa", c.straw_bending_modulus_pa);
+  check.positive("crop.straw_tensile_modulus_pa", c.straw_tensile_modulus_pa);
+  check.non_negative("crop.straw_shear_modulus_pa", c.straw_shear_modulus_pa);
+  check.positive("crop.straw_unit_mass_kg_per_m", c.straw_unit_mass_kg_per_m);
+  check.in_range("crop.straw_damping_ratio", c.straw_damping_ratio, 0.0, 1.0);
+  if (c.straw_segments < 1 || c.straw_segments > 64) {
+    check.fail("crop.straw_segments", std::to_string(c.straw_segments), "an integer in [1, 64]");
+  }
+  check.positive("crop.grain_radius_m", c.grain_radius_m);
+  check.positive("crop.grain_mass_kg", c.grain_mass_kg);
+  check.non_negative("crop.grain_radius_spread_m", c.grain_radius_spread_m);
+  if (c.grain_radius_spread != SpreadKind::none && c.grain_radius_m > 0.0 && min_grain_radius_m(c) <= 0.0) {
+    check.fail("crop.grain_radius_spread_m", c.grain_radius_spread_m,
+               std::string("< ") + number(c.grain_radius_spread == SpreadKind::normal ? c.grain_radius_m / 3.0 : c.grain_radius_m) +
+                   " so that every kernel keeps a positive radius");
+  }
+  check.positive("crop.grain_youngs_modulus_pa", c.grain_youngs_modulus_pa);
+  check.positive("crop.straw_youngs_modulus_pa", c.straw_youngs_modulus_pa);
+  check.positive("crop.steel_youngs_modulus_pa", c.steel_youngs_modulus_pa);
+  const std::pair<const char*, double> frictions[] = {
+      {"crop.grain_grain_friction", c.grain_grain_friction}, {"crop.grain_straw_friction", c.grain_straw_friction},
+      {"crop.grain_steel_friction", c.grain_steel_friction}, {"crop.straw_straw_friction", c.straw_straw_friction},
+      {"crop.straw_steel_friction", c.straw_steel_friction}, {"crop.grain_rolling_friction", c.grain_rolling_friction}};
+  for (const auto& [field, value] : frictions) check.in_range(field, value, 0.0, 10.0);
+  const std::pair<const char*, double> restitutions[] = {
+      {"crop.grain_grain_restitution", c.grain_grain_restitution}, {"crop.grain_straw_restitution", c.grain_straw_restitution},
+      {"crop.grain_steel_restitution", c.grain_steel_restitution}, {"crop.straw_straw_restitution", c.straw_straw_restitution},
+      {"crop.straw_steel_restitution", c.straw_steel_restitution}};
+  for (const auto& [field, value] : restitutions) check.in_range(field, value, 0.0, 1.0, true);
+
+  check.positive("settings.box_length_x_m", s.box_length_x_m);
+  check.positive("settings.box_length_y_m", s.box_length_y_m);
+  check.positive("settings.box_height_m", s.box_height_m);
+  check.positive("settings.aperture_m", s.aperture_m);
+  check.positive("settings.bar_width_m", s.bar_width_m);
+  check.non_negative("settings.amplitude_m", s.amplitude_m);
+  check.positive("settings.frequency_hz", s.frequency_hz);
+  check.positive("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
+  check.positive("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
+  check.non_negative("settings.settle_s", s.settle_s);
+  check.non_negative("settings.agitation_s", s.agitation_s);
+  check.positive("settings.duration_s", s.duration_s);
+  check.in_range("settings.stop_fraction", s.stop_fraction, 0.0, 1.0, true);
+  check.positive("settings.sample_interval_s", s.sample_interval_s);
+  if (s.sample_interval_s > 0.0 && s.duration_s > 0.0 && s.duration_s / s.sample_interval_s > 1.0e6) {
+    check.fail("settings.sample_interval_s", s.sample_interval_s,
+               "≥ settings.duration_s / 1e6 (" + number(s.duration_s / 1.0e6) + "): at most a million samples");
+  }
+  for (std::size_t i = 0; i < s.snapshot_times_s.size(); ++i) {
+    check.in_range("settings.snapshot_times_s[" + std::to_string(i) + "]", s.snapshot_times_s[i], 0.0, s.duration_s);
+  }
+  check.non_negative("settings.dt_s", s.dt_s);
+  if (s.threads < 1 || s.threads > 256) check.fail("settings.threads", std::to_string(s.threads), "an integer in [1, 256]");
+  if (!errors.empty()) return errors;  // the checks below assume the values above are sane
+
+  // Geometry: a straw must fit in the box lying down, and the fill must fit below the top.
+  const double fit = std::min(s.box_length_x_m, s.box_length_y_m);
+  if (c.straw_length_m + 2.0 * c.straw_radius_m * 1.05 >= fit) {
+    check.fail("crop.straw_length_m", c.straw_length_m,
+               "< the box's smaller side minus a straw diameter (" + number(fit - 2.1 * c.straw_radius_m) +
+                   " m): the straw does not fit in the box");
+  }
+  if (2.0 * max_grain_radius_m(c) * 1.15 + 2.0 * max_grain_radius_m(c) > fit) {
+    check.fail("crop.grain_radius_m", c.grain_radius_m, "small enough that a kernel fits in the box");
+  }
+  if (straw_count_for(config) < 1) {
+    check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
+               "enough for at least one straw (" + number(straw_mass_kg(c) / footprint_m2(s)) + " kg/m²)");
+  }
+  if (grain_count_for(config) < 1) {
+    check.fail("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2,
+               "enough for at least one kernel (" + number(c.grain_mass_kg / footprint_m2(s)) + " kg/m²)");
+  }
+  constexpr std::size_t max_bodies = 2'000'000;
+  const std::size_t bodies = straw_count_for(config) * static_cast<std::size_t>(c.straw_segments + 1) + grain_count_for(config);
+  if (bodies > max_bodies) {
+    check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
+               "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
+  }
+  if (!errors.empty()) return errors;
+  const double height_needed = 2.0 * fill_height_m(config);  // room above the fill for the grain and the throw
+  if (s.box_height_m < height_needed) {
+    check.fail("settings.box_height_m", s.box_height_m,
+               "≥ " + number(height_needed) + " m (twice the height of the loose straw fill)");
+  }
+
+  // The engine's own checks (moduli, time step) on a representative scene, renamed to our fields.
+  engine::SimulationConfig probe = probe_simulation(config);
+  const double critical = engine::critical_time_step_s(probe);
+  const double largest = probe.integration.dt_safety_factor * critical;
+  if (s.dt_s > largest) {
+    check.fail("settings.dt_s", s.dt_s, "≤ " + number(largest) + " s, the largest stable step for this crop set (0 = choose)");
+  }
+  return errors;
+}
+
+std::vector<std::string> preset_names() { return {"default", "small"}; }
+
+std::optional<ExperimentConfig> preset(std::string_view name) {
+  if (name == "default") return ExperimentConfig{};
+  if (name == "small") {
+    // A 0.1 m box with shorter, coarser straw, a thinner bed and a shorter run: the same physics
+    // at a size that runs in well under a minute on one core (demonstrations and tests).
+    ExperimentConfig c;
+    c.crop.straw_length_m = 0.08;
+    c.crop.straw_segments = 4;
+    c.settings.box_length_x_m = 0.10;
+    c.settings.box_length_y_m = 0.10;
+    c.settings.box_height_m = 0.20;
+    c.settings.straw_area_density_kg_per_m2 = 0.75;
+    c.settings.grain_area_density_kg_per_m2 = 0.4;
+    c.settings.settle_s = 0.3;
+    c.settings.agitation_s = 0.6;
+    c.settings.duration_s = 4.0;
+    return c;
+  }
+  return std::nullopt;
+}
+
+ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer, std::stop_token stop) {
+  if (auto errors = validate(config); !errors.empty()) throw engine::InvalidConfig(std::move(errors));
+  const auto& s = config.settings;
+  std::mt19937_64 rng(s.seed);
+
+  ExperimentResult result;
+  engine::SimulationConfig sim_config = base_simulation(config);
+  const std::size_t straw_count = straw_count_for(config);
+  sim_config.straws = fill_straws(config, straw_count, rng);
+  result.straw_count = straw_count;
+  result.straw_mass_kg = static_cast<double>(straw_count) * straw_mass_kg(config.crop);
+
+  // Time step: an integer number of steps per sample interval, no larger than the stable step.
+  {
+    engine::SimulationConfig probe = probe_simulation(config);
+    const double largest = probe.integration.dt_safety_factor * engine::critical_time_step_s(probe);
+    const double wanted = s.dt_s > 0.0 ? s.dt_s : largest;
+    const double steps = std::ceil(s.sample_interval_s / wanted - 1e-9);
+    sim_config.integration.dt_s = s.sample_interval_s / steps;
+  }
+  const double dt = sim_config.integration.dt_s;
+  const auto steps_per_sample = static_cast<std::uint64_t>(std::llround(s.sample_interval_s / dt));
+  result.dt_s = dt;
+
+  engine::Simulation sim(std::move(sim_config));
+  PassCounter counter(0.0);
+  const double total_s = s.settle_s + s.agitation_s + s.duration_s;
+  auto progress = [&](Phase phase, double separated) {
+    observer.on_progress({phase, std::min(1.0, sim.time_s() / total_s), sim.time_s(), separated, sim.step_count()});
+  };
+  auto advance = [&](double seconds, Phase phase) {
+    const auto samples = static_cast<std::uint64_t>(std::llround(seconds / s.sample_interval_s));
+    for (std::uint64_t i = 0; i < samples && !stop.stop_requested(); ++i) {
+      sim.run(steps_per_sample, counter, stop);
+      progress(phase, 0.0);
+    }
+  };
+
+  // 1–2. Fill (done above), settle with the box still, agitate.
+  progress(Phase::filling, 0.0);
+  advance(s.settle_s, Phase::settling);
+  engine::OscillationSettings oscillation;
+  oscillation.amplitude_m = s.amplitude_m;
+  oscillation.frequency_hz = s.frequency_hz;
+  oscillation.enabled = true;
+  sim.set_oscillation(oscillation);
+  advance(s.agitation_s, Phase::agitating);
+  if (stop.stop_requested()) {
+    result.cancelled = true;
+    result.steps = sim.step_count();
+    return result;
+  }
+
+  // 3. Release the grain layer at rest just above the highest straw: t = 0 of the curve.
+  const double release_time = sim.time_s();
+  counter.set_release_time(release_time);
+  for (auto& p : counter.straw_passed) p.t_s -= release_time;
+  const double top = sim.highest_straw_point_m();
+  const double floor = std::isfinite(top) ? top : 0.0;
+  const auto grains = grain_layer(config, grain_count_for(config), floor + sim.box_z_m(), rng);
+  for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
+  result.grain_count = grains.size();
+  sim.add_spheres(grains);
+
+  // 4. Record S(t) every sample interval until the duration or the stop fraction.
+  std::vector<double> snapshots = s.snapshot_times_s;
+  std::sort(snapshots.begin(), snapshots.end());
+  std::size_t next_snapshot = 0;
+  auto emit_snapshots = [&](double t) {
+    for (; next_snapshot < snapshots.size() && snapshots[next_snapshot] <= t + 0.5 * dt; ++next_snapshot) {
+      observer.on_snapshot(sim.snapshot());
+    }
+  };
+  auto record = [&](double t) {
+    const CurvePoint point{t, counter.grain_mass_kg() / result.released_grain_mass_kg};
+    result.curve.push_back(point);
+    observer.on_samples(std::span(&result.curve.back(), 1));
+    return point.fraction;
+  };
+  record(0.0);
+  emit_snapshots(0.0);
+  const auto samples = static_cast<std::uint64_t>(std::llround(s.duration_s / s.sample_interval_s));
+  for (std::uint64_t i = 1; i <= samples; ++i) {
+    if (stop.stop_requested()) {
+      result.cancelled = true;
+      break;
+    }
+    sim.run(steps_per_sample, counter, stop);
+    const double t = static_cast<double>(i) * s.sample_interval_s;
+    const double fraction = record(t);
+    emit_snapshots(t);
+    progress(Phase::separating, fraction);
+    if (fraction >= s.stop_fraction) {
+      result.reached_stop_fraction = true;
+      break;
+    }
+  }
+  result.straw_passed = std::move(counter.straw_passed);
+  result.steps = sim.step_count();
+  if (!result.cancelled) progress(Phase::done, result.curve.back().fraction);
+  return result;
+}
+
+}  // namespace winnow::experiment

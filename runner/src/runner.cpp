@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/runner/runner.hpp"
+
+#include "winnow/analysis/curve_fit.hpp"
+#include "winnow/config/experiment_json.hpp"
+#include "winnow/engine/simulation.hpp"
+#include "winnow/experiment/experiment.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace winnow::runner {
+namespace {
+
+using nlohmann::json;
+
+const char* phase_name(experiment::Phase p) {
+  switch (p) {
+    case experiment::Phase::filling: return "filling";
+    case experiment::Phase::settling: return "settling";
+    case experiment::Phase::agitating: return "agitating";
+    case experiment::Phase::separating: return "separating";
+    case experiment::Phase::done: return "done";
+  }
+  return "?";
+}
+
+// Progress on stderr, at most a few times a second.
+class ConsoleProgress final : public experiment::ExperimentObserver {
+ public:
+  explicit ConsoleProgress(bool quiet) : m_quiet(quiet) {}
+  void on_progress(const experiment::Progress& p) override {
+    if (m_quiet) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (p.phase != experiment::Phase::done && now - m_last < std::chrono::milliseconds(250)) return;
+    m_last = now;
+    std::fprintf(stderr, "\r%-10s %5.1f %%  t = %7.3f s  S = %5.3f  steps = %llu", phase_name(p.phase),
+                 100.0 * p.fraction_done, p.simulated_s, p.separated_fraction,
+                 static_cast<unsigned long long>(p.steps));
+    if (p.phase == experiment::Phase::done) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool m_quiet;
+  std::chrono::steady_clock::time_point m_last{};
+};
+
+json fit_json(const experiment::ExperimentResult& result) {
+  std::vector<double> t, s;
+  for (const auto& p : result.curve) {
+    t.push_back(p.t_s);
+    s.push_back(p.fraction);
+  }
+  json out = json::object();
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  out["t50_raw_s"] = opt(analysis::crossing_time(t, s, 0.5));
+  out["t80_raw_s"] = opt(analysis::crossing_time(t, s, 0.8));
+  out["t90_raw_s"] = opt(analysis::crossing_time(t, s, 0.9));
+  if (t.size() < 3) return out;
+  for (auto model : {analysis::CurveModel::weibull, analysis::CurveModel::logistic}) {
+    const auto fit = analysis::fit_curve(t, s, model);
+    out[model == analysis::CurveModel::weibull ? "weibull" : "logistic"] = {
+        {"a", fit.a}, {"b", fit.b}, {"a_stderr", fit.a_stderr}, {"b_stderr", fit.b_stderr},
+        {"r2", fit.r2}, {"rmse", fit.rmse}, {"t50_fit_s", opt(fit.t50_fit_s)},
+        {"t80_fit_s", opt(fit.t80_fit_s)}, {"t90_fit_s", opt(fit.t90_fit_s)},
+        {"converged", fit.converged}, {"message", fit.message}};
+  }
+  return out;
+}
+
+}  // namespace
+
+int run(const std::vector<std::string>& args) {
+  CLI::App app{"winnow-run: run one separation experiment with the engine alone"};
+  std::string scenario_path, output_path, preset_name;
+  int threads = 0;
+  bool quiet = false;
+  app.add_option("scenario", scenario_path, "experiment JSON file ({\"preset\"?, \"crop\", \"settings\"})");
+  app.add_option("-o,--output", output_path, "JSON lines output (default: stdout)");
+  app.add_option("-t,--threads", threads, "threads for this run (overrides settings.threads)")->check(CLI::Range(1, 256));
+  app.add_option("--print-preset", preset_name, "print the full JSON of a shipped preset and exit");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  if (!preset_name.empty()) {
+    const auto p = experiment::preset(preset_name);
+    if (!p) {
+      std::cerr << "winnow-run: --print-preset " << preset_name << ": no such preset (have: default, small)\n";
+      return 2;
+    }
+    std::cout << config::to_json(*p).dump(2) << "\n";
+    return 0;
+  }
+  if (scenario_path.empty()) {
+    std::cerr << "winnow-run: give a scenario file (see examples/experiments/), or --help\n";
+    return 2;
+  }
+
+  experiment::ExperimentConfig config;
+  try {
+    std::ifstream in(scenario_path);
+    if (!in) {
+      std::cerr << "winnow-run: cannot open " << scenario_path << "\n";
+      return 2;
+    }
+    json document = json::parse(in);
+    if (threads > 0) document["settings"]["threads"] = threads;
+    config = config::experiment_from_json(document);
+  } catch (const json::parse_error& e) {
+    std::cerr << "winnow-run: " << scenario_path << " is not valid JSON: " << e.what() << "\n";
+    return 2;
+  } catch (const config::ConfigErrors& e) {
+    std::cerr << "winnow-run: " << scenario_path << " is rejected:\n";
+    for (const auto& err : e.errors()) std::cerr << "  " << err.message() << "\n";
+    return 2;
+  }
+
+  ConsoleProgress progress(quiet);
+  const auto start = std::chrono::steady_clock::now();
+  experiment::ExperimentResult result;
+  try {
+    result = experiment::run_experiment(config, progress);
+  } catch (const std::exception& e) {
+    std::cerr << "\nwinnow-run: the run failed: " << e.what() << "\n";
+    return 1;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::ostringstream lines;
+  for (const auto& p : result.curve) lines << json{{"type", "sample"}, {"t_s", p.t_s}, {"S", p.fraction}}.dump() << "\n";
+  for (const auto& p : result.straw_passed) {
+    lines << json{{"type", "straw_passed"}, {"t_s", p.t_s}, {"mass_kg", p.mass_kg}}.dump() << "\n";
+  }
+  const std::size_t bodies = result.straw_count * static_cast<std::size_t>(config.crop.straw_segments + 1) + result.grain_count;
+  json summary = {{"type", "result"},
+                  {"grain_count", result.grain_count},
+                  {"straw_count", result.straw_count},
+                  {"straw_mass_kg", result.straw_mass_kg},
+                  {"released_grain_mass_kg", result.released_grain_mass_kg},
+                  {"reached_stop_fraction", result.reached_stop_fraction},
+                  {"steps", result.steps},
+                  {"dt_s", result.dt_s},
+                  {"threads", config.settings.threads},
+                  {"wall_s", wall_s},
+                  {"steps_per_s", static_cast<double>(result.steps) / wall_s},
+                  {"bodies_at_release", bodies},
+                  {"fit", fit_json(result)}};
+  lines << summary.dump() << "\n";
+
+  if (output_path.empty()) {
+    std::cout << lines.str();
+  } else {
+    const std::filesystem::path final_path(output_path);
+    const std::filesystem::path temporary = final_path.string() + ".partial";
+    {
+      std::ofstream out(temporary);
+      out << lines.str();
+      if (!out) {
+        std::cerr << "winnow-run: cannot write " << temporary << "\n";
+        return 1;
+      }
+    }
+    std::filesystem::rename(temporary, final_path);
+  }
+  if (!quiet) {
+    const auto& fit = summary["fit"];
+    std::cerr << "winnow-run: " << result.grain_count << " kernels, " << result.straw_count << " straws, "
+              << result.steps << " steps in " << wall_s << " s";
+    if (fit.contains("weibull")) {
+      std::cerr << "; Weibull a = " << fit["weibull"]["a"] << ", b = " << fit["weibull"]["b"]
+                << ", R² = " << fit["weibull"]["r2"] << ", t_0.8 = " << fit["weibull"]["t80_fit_s"]
+                << " s (raw " << fit["t80_raw_s"] << ")";
+    }
+    std::cerr << "\n";
+  }
+  return 0;
+}
+
+}  // namespace winnow::runner
