@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/analysis/curve_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace wa = winnow::analysis;
+
+namespace {
+
+struct Curve {
+  std::vector<double> t, s;
+};
+
+// Model curve on t = 0, dt, …, t_end with additive Gaussian noise N(0, sigma²) from a fixed seed.
+Curve synthetic(wa::CurveModel model, double a, double b, double t_end, double dt, double sigma,
+                std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  Curve c;
+  const int n = static_cast<int>(std::lround(t_end / dt));
+  for (int i = 0; i <= n; ++i) {
+    const double t = dt * i;
+    c.t.push_back(t);
+    c.s.push_back(wa::model_value(model, a, b, t) + (sigma > 0.0 ? noise(rng) : 0.0));
+  }
+  return c;
+}
+
+}  // namespace
+
+// Noise σ = 0.005: the binomial scatter sqrt(S(1−S)/N) of a curve counted from N ≈ 10⁴ kernels
+// at S = 0.5. n = 801 points, t = 0…8 s every 10 ms (the experiment's default sample interval).
+// The standard errors σ·sqrt(diag (JᵀJ)⁻¹) this gives scale as σ/√n and come out ≈ 0.22 % of a
+// and ≈ 0.14 % of b (asserted below), so 1 % is over four standard errors: a fixed seed passes
+// with margin and the bound still means something.
+TEST(CurveFit, RecoversWeibullParametersWithinOnePercent) {
+  const double a = 0.25, b = 1.8, sigma = 0.005;
+  const Curve c = synthetic(wa::CurveModel::weibull, a, b, 8.0, 0.01, sigma, 20240611);
+  const wa::CurveFit fit = wa::fit_curve(c.t, c.s, wa::CurveModel::weibull);
+  ASSERT_TRUE(fit.converged) << fit.message;
+  EXPECT_NEAR(fit.a, a, 0.01 * a);  // the 1 % requirement
+  EXPECT_NEAR(fit.b, b, 0.01 * b);  // the 1 % requirement
+  EXPECT_LT(fit.a_stderr, 0.003 * a);  // ≈ 0.22 % expected from σ and n (see above)
+  EXPECT_LT(fit.b_stderr, 0.002 * b);  // ≈ 0.14 % expected from σ and n (see above)
+  EXPECT_LT(std::abs(fit.a - a), 4.0 * fit.a_stderr);  // error consistent with its stderr
+  EXPECT_LT(std::abs(fit.b - b), 4.0 * fit.b_stderr);  // error consistent with its stderr
+  EXPECT_NEAR(fit.rmse, sigma, 0.1 * sigma);  // RMSE estimates σ; 801 points → ±2.5 % (1 sd)
+  EXPECT_GT(fit.r2, 0.99);                    // noise variance is ~0.1 % of the curve's variance
+  EXPECT_EQ(fit.points, c.t.size());
+}
+
+// Same noise and sampling for the logistic, a = 2 /s (steepness), b = 3 s (midpoint); expected
+// standard errors ≈ 0.15 % for a and 0.03 % for b, so 1 % is again several standard errors.
+TEST(CurveFit, RecoversLogisticParametersWithinOnePercent) {
+  const double a = 2.0, b = 3.0, sigma = 0.005;
+  const Curve c = synthetic(wa::CurveModel::logistic, a, b, 8.0, 0.01, sigma, 7);
+  const wa::CurveFit fit = wa::fit_curve(c.t, c.s, wa::CurveModel::logistic);
+  ASSERT_TRUE(fit.converged) << fit.message;
+  EXPECT_NEAR(fit.a, a, 0.01 * a);  // the 1 % requirement
+  EXPECT_NEAR(fit.b, b, 0.01 * b);  // the 1 % requirement
+  EXPECT_LT(fit.a_stderr, 0.003 * a);                   // ≈ 0.15 % expected from σ and n
+  EXPECT_LT(std::abs(fit.a - a), 4.0 * fit.a_stderr);  // error consistent with its stderr
+  EXPECT_LT(std::abs(fit.b - b), 4.0 * fit.b_stderr);  // error consistent with its stderr
+}
+
+// Without noise the fit must land on the true parameters to solver precision.
+TEST(CurveFit, ExactCurveIsReproduced) {
+  const Curve c = synthetic(wa::CurveModel::weibull, 0.6, 2.5, 5.0, 0.05, 0.0, 1);
+  const wa::CurveFit fit = wa::fit_curve(c.t, c.s);
+  ASSERT_TRUE(fit.converged) << fit.message;
+  EXPECT_NEAR(fit.a, 0.6, 1e-7);  // LM tolerances are 1e-12 relative; leave room for conditioning
+  EXPECT_NEAR(fit.b, 2.5, 1e-7);  // as above
+  EXPECT_LT(fit.rmse, 1e-9);      // residuals are rounding only
+}
+
+// t_0.8 of the fit against the closed form and against the raw curve: on a 10 ms grid linear
+// interpolation of a smooth curve is accurate to ~(dt²/8)·|S''|/S' ≈ 1e-4 s, and with σ = 0.01
+// noise the raw crossing moves by about σ / S'(t80) ≈ 0.01 / 0.3 /s ≈ 0.03 s, so 2 % of t80 (~0.06 s)
+// covers the raw value; the fitted value is within 0.5 % (its stderr from a, b is ~0.1 %).
+TEST(CurveFit, T80FromFitMatchesClosedFormAndRawCurve) {
+  const double a = 0.25, b = 1.8;
+  const double t80_true = std::pow(std::log(5.0) / a, 1.0 / b);
+  const Curve c = synthetic(wa::CurveModel::weibull, a, b, 8.0, 0.01, 0.01, 99);
+  const wa::CurveFit fit = wa::fit_curve(c.t, c.s);
+  ASSERT_TRUE(fit.t80_fit_s.has_value());
+  ASSERT_TRUE(fit.t80_raw_s.has_value());
+  EXPECT_NEAR(*fit.t80_fit_s, t80_true, 0.005 * t80_true);  // stderr of t80 from (a, b) ≈ 0.1 %
+  EXPECT_NEAR(*fit.t80_raw_s, t80_true, 0.02 * t80_true);   // noise σ / slope, see above
+  EXPECT_NEAR(*fit.t80_fit_s, *fit.t80_raw_s, 0.02 * t80_true);  // both of the above
+  ASSERT_TRUE(fit.t50_fit_s && fit.t90_fit_s);
+  EXPECT_LT(*fit.t50_fit_s, *fit.t80_fit_s);
+  EXPECT_LT(*fit.t80_fit_s, *fit.t90_fit_s);
+  // Closed forms, to rounding.
+  EXPECT_NEAR(*wa::model_time(wa::CurveModel::weibull, a, b, 0.8), t80_true, 1e-12);
+  EXPECT_NEAR(*wa::model_time(wa::CurveModel::logistic, 2.0, 3.0, 0.8), 3.0 + std::log(4.0) / 2.0,
+              1e-12);  // t_x = b − ln(1/x − 1)/a, rounding only
+}
+
+// A curve that stops at S ≈ 0.67 within the data: no t80, neither raw nor from the fit, even
+// though the fitted Weibull would reach 0.8 far beyond the last sample.
+TEST(CurveFit, CurveThatNeverReaches80PercentReportsNoT80) {
+  const Curve c = synthetic(wa::CurveModel::weibull, 0.1, 1.5, 5.0, 0.01, 0.0, 3);
+  ASSERT_LT(c.s.back(), 0.8);
+  const wa::CurveFit fit = wa::fit_curve(c.t, c.s);
+  ASSERT_TRUE(fit.converged) << fit.message;
+  EXPECT_FALSE(fit.t80_raw_s.has_value());
+  EXPECT_FALSE(fit.t80_fit_s.has_value());
+  EXPECT_FALSE(fit.t90_fit_s.has_value());
+  EXPECT_TRUE(fit.t50_fit_s.has_value());  // it does pass 0.5 inside the data
+  EXPECT_FALSE(wa::crossing_time(c.t, c.s, 0.8).has_value());
+}
+
+TEST(CurveFit, CrossingTimeInterpolatesLinearly) {
+  const std::vector<double> t{0.0, 1.0, 2.0, 3.0};
+  const std::vector<double> s{0.0, 0.4, 0.9, 1.0};
+  EXPECT_DOUBLE_EQ(*wa::crossing_time(t, s, 0.8), 1.8);  // 0.4 + 0.8·0.5 … exact in binary
+  EXPECT_DOUBLE_EQ(*wa::crossing_time(t, s, 0.0), 0.0);  // first sample already at the level
+  EXPECT_FALSE(wa::crossing_time(t, s, 1.01).has_value());
+}
+
+TEST(CurveFit, StartFallbackWhenNoPointsInBand) {
+  // Coarse samples with one point inside (0.02, 0.98) (S = 0, 0.865, 0.9997, 1.0): the line
+  // start needs two, so the fallback start is used and must still converge.
+  const std::vector<double> t{0.0, 1.0, 2.0, 3.0};
+  std::vector<double> s;
+  for (double ti : t) s.push_back(wa::model_value(wa::CurveModel::weibull, 2.0, 2.0, ti));
+  const wa::CurveFit fit = wa::fit_curve(t, s);
+  EXPECT_TRUE(fit.converged) << fit.message;
+  EXPECT_LT(fit.rmse, 1e-6);  // exact data: the model fits it exactly
+}
+
+TEST(CurveFit, BadInputIsRejectedWithItsName) {
+  const std::vector<double> t{0.0, 1.0, 2.0};
+  const std::vector<double> s2{0.0, 0.5};
+  const std::vector<double> s_nan{0.0, std::nan(""), 1.0};
+  const std::vector<double> t_neg{-1.0, 1.0, 2.0};
+  const std::vector<double> s{0.0, 0.5, 1.0};
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  EXPECT_NE(message([&] { (void)wa::fit_curve(t, s2); }).find("equal lengths"), std::string::npos);
+  EXPECT_NE(message([&] { (void)wa::fit_curve(s2, s2); }).find("at least 3"), std::string::npos);
+  EXPECT_NE(message([&] { (void)wa::fit_curve(t, s_nan); }).find("fraction[1]"),
+            std::string::npos);
+  EXPECT_NE(message([&] { (void)wa::fit_curve(t_neg, s); }).find("t_s[0]"), std::string::npos);
+  EXPECT_THROW((void)wa::crossing_time(t, s2, 0.5), std::invalid_argument);
+}
