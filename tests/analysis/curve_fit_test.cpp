@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -78,20 +79,36 @@ TEST(CurveFit, ExactCurveIsReproduced) {
   EXPECT_LT(fit.rmse, 1e-9);      // residuals are rounding only
 }
 
-// t_0.8 of the fit against the closed form and against the raw curve: on a 10 ms grid linear
-// interpolation of a smooth curve is accurate to ~(dt²/8)·|S''|/S' ≈ 1e-4 s, and with σ = 0.01
-// noise the raw crossing moves by about σ / S'(t80) ≈ 0.01 / 0.3 /s ≈ 0.03 s, so 2 % of t80 (~0.06 s)
-// covers the raw value; the fitted value is within 0.5 % (its stderr from a, b is ~0.1 %).
+// t_0.8 of the fit against the closed form and against the raw curve, on a curve built the way
+// the experiment builds one: N = 10⁴ kernels with Weibull-distributed separation times (inverse
+// transform of uniform draws), S(t) = fraction separated by t, sampled every 10 ms. The raw t_0.8
+// is then the empirical 0.8-quantile, whose standard deviation is sqrt(0.8·0.2/N) / S'(t80)
+// = 0.004 / 0.21 /s ≈ 0.019 s ≈ 0.7 % of t80 = 2.82 s; 3 % is four of those. The fitted t80
+// uses all points and is at least as close. Fit and raw differ by at most the sum.
 TEST(CurveFit, T80FromFitMatchesClosedFormAndRawCurve) {
   const double a = 0.25, b = 1.8;
   const double t80_true = std::pow(std::log(5.0) / a, 1.0 / b);
-  const Curve c = synthetic(wa::CurveModel::weibull, a, b, 8.0, 0.01, 0.01, 99);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const int kernels = 10000;
+  std::vector<double> separation(kernels);
+  for (double& ts : separation) ts = std::pow(-std::log(1.0 - uniform(rng)) / a, 1.0 / b);
+  std::sort(separation.begin(), separation.end());
+  Curve c;
+  for (int i = 0; i <= 800; ++i) {
+    const double t = 0.01 * i;
+    const auto below = std::upper_bound(separation.begin(), separation.end(), t);
+    c.t.push_back(t);
+    c.s.push_back(static_cast<double>(below - separation.begin()) / kernels);
+  }
   const wa::CurveFit fit = wa::fit_curve(c.t, c.s);
+  ASSERT_TRUE(fit.converged) << fit.message;
   ASSERT_TRUE(fit.t80_fit_s.has_value());
   ASSERT_TRUE(fit.t80_raw_s.has_value());
-  EXPECT_NEAR(*fit.t80_fit_s, t80_true, 0.005 * t80_true);  // stderr of t80 from (a, b) ≈ 0.1 %
-  EXPECT_NEAR(*fit.t80_raw_s, t80_true, 0.02 * t80_true);   // noise σ / slope, see above
-  EXPECT_NEAR(*fit.t80_fit_s, *fit.t80_raw_s, 0.02 * t80_true);  // both of the above
+  EXPECT_NEAR(*fit.t80_fit_s, t80_true, 0.03 * t80_true);  // four quantile sd's, see above
+  EXPECT_NEAR(*fit.t80_raw_s, t80_true, 0.03 * t80_true);  // four quantile sd's, see above
+  EXPECT_NEAR(*fit.t80_fit_s, *fit.t80_raw_s, 0.03 * t80_true);  // both errors are correlated
+  EXPECT_EQ(*fit.t80_raw_s, *wa::crossing_time(c.t, c.s, 0.8));  // the same routine
   ASSERT_TRUE(fit.t50_fit_s && fit.t90_fit_s);
   EXPECT_LT(*fit.t50_fit_s, *fit.t80_fit_s);
   EXPECT_LT(*fit.t80_fit_s, *fit.t90_fit_s);
