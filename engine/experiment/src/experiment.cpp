@@ -462,26 +462,34 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
   return std::nullopt;
 }
 
-ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer, std::stop_token stop) {
+engine::SimulationConfig initial_scene(const ExperimentConfig& config) {
   if (auto errors = validate(config); !errors.empty()) throw engine::InvalidConfig(std::move(errors));
   const auto& s = config.settings;
   std::mt19937_64 rng(s.seed);
-
-  ExperimentResult result;
   engine::SimulationConfig sim_config = base_simulation(config);
-  const std::size_t straw_count = straw_count_for(config);
-  sim_config.straws = fill_straws(config, straw_count, rng);
-  result.straw_count = straw_count;
-  result.straw_mass_kg = static_cast<double>(straw_count) * straw_mass_kg(config.crop);
+  sim_config.straws = fill_straws(config, straw_count_for(config), rng);
+  // Time step: an integer number of steps per sample interval, no larger than the stable step
+  // (a requested dt_s is rounded down to that, never up).
+  engine::SimulationConfig probe = probe_simulation(config);
+  const double largest = probe.integration.dt_safety_factor * engine::critical_time_step_s(probe);
+  const double wanted = s.dt_s > 0.0 ? s.dt_s : largest;
+  const double steps = std::ceil(s.sample_interval_s / wanted - 1e-9);
+  sim_config.integration.dt_s = s.sample_interval_s / steps;
+  return sim_config;
+}
 
-  // Time step: an integer number of steps per sample interval, no larger than the stable step.
-  {
-    engine::SimulationConfig probe = probe_simulation(config);
-    const double largest = probe.integration.dt_safety_factor * engine::critical_time_step_s(probe);
-    const double wanted = s.dt_s > 0.0 ? s.dt_s : largest;
-    const double steps = std::ceil(s.sample_interval_s / wanted - 1e-9);
-    sim_config.integration.dt_s = s.sample_interval_s / steps;
-  }
+std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m) {
+  // Its own stream, so that the grain layer does not depend on how many draws the fill took.
+  std::mt19937_64 rng(config.settings.seed ^ 0x9e3779b97f4a7c15ULL);
+  return grain_layer(config, grain_count_for(config), top_z_m, rng);
+}
+
+ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer, std::stop_token stop) {
+  engine::SimulationConfig sim_config = initial_scene(config);
+  const auto& s = config.settings;
+  ExperimentResult result;
+  result.straw_count = sim_config.straws.size();
+  result.straw_mass_kg = static_cast<double>(result.straw_count) * straw_mass_kg(config.crop);
   const double dt = sim_config.integration.dt_s;
   const auto steps_per_sample = static_cast<std::uint64_t>(std::llround(s.sample_interval_s / dt));
   result.dt_s = dt;
@@ -521,7 +529,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserv
   for (auto& p : counter.straw_passed) p.t_s -= release_time;
   const double top = sim.highest_straw_point_m();
   const double floor = std::isfinite(top) ? top : 0.0;
-  const auto grains = grain_layer(config, grain_count_for(config), floor + sim.box_z_m(), rng);
+  const auto grains = grain_release(config, floor + sim.box_z_m());
   for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
   result.grain_count = grains.size();
   sim.add_spheres(grains);

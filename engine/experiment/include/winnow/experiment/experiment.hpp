@@ -128,6 +128,14 @@ struct ExperimentResult {
   double dt_s = 0.0;
 };
 
+/// The experiment's scene before settling: the box (still), the materials and the straw fill laid
+/// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.
+[[nodiscard]] engine::SimulationConfig initial_scene(const ExperimentConfig& config);
+
+/// The grain layer that run_experiment releases: kernels at rest on a jittered lattice whose lowest
+/// layer sits just above `top_z_m` (world frame, the highest straw point).
+[[nodiscard]] std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m);
+
 /// Runs the whole experiment. Throws engine::InvalidConfig when validate() finds problems.
 /// Returns early with cancelled = true when stop is requested.
 ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer,
