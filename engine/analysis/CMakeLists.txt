@@ -2,6 +2,8 @@
 # Analysis: curve fits, designs, regression. Eigen only.
 add_library(winnow_analysis
   src/curve_fit.cpp
+  src/design.cpp
+  src/input_error.cpp
 )
 add_library(winnow::analysis ALIAS winnow_analysis)
 target_include_directories(winnow_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

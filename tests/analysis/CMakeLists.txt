@@ -2,6 +2,7 @@
 # Unit tests of winnow::analysis: curve fits, designs, regression, comparison with a measured curve.
 add_executable(winnow_analysis_tests
   curve_fit_test.cpp
+  design_test.cpp
 )
 target_link_libraries(winnow_analysis_tests PRIVATE winnow::analysis GTest::gtest_main)
 winnow_target_defaults(winnow_analysis_tests)
