@@ -1,0 +1,8 @@
+# SPDX-License-Identifier: MIT
+# The HDF5 archive of a job: plain records in, one file per job out (and back). No engine, no DDS,
+# so the client can read archives too (`winnow export --archive`).
+add_library(winnow_archive STATIC src/archive.cpp)
+add_library(winnow::archive ALIAS winnow_archive)
+target_include_directories(winnow_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(winnow_archive PRIVATE hdf5::hdf5_cpp hdf5::hdf5)
+winnow_target_defaults(winnow_archive)

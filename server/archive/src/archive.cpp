@@ -1,0 +1,297 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/archive/archive.hpp"
+
+#include <H5Cpp.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <unistd.h>
+
+namespace winnow::archive {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const H5::StrType& utf8_string_type() {
+  static const H5::StrType type = [] {
+    H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+    t.setCset(H5T_CSET_UTF8);
+    return t;
+  }();
+  return type;
+}
+
+void put(H5::H5Object& object, const char* name, const std::string& value) {
+  H5::Attribute attribute = object.createAttribute(name, utf8_string_type(), H5::DataSpace(H5S_SCALAR));
+  const char* data = value.c_str();
+  attribute.write(utf8_string_type(), &data);
+}
+void put(H5::H5Object& object, const char* name, double value) {
+  object.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
+      .write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+void put(H5::H5Object& object, const char* name, std::uint64_t value) {
+  object.createAttribute(name, H5::PredType::NATIVE_UINT64, H5::DataSpace(H5S_SCALAR))
+      .write(H5::PredType::NATIVE_UINT64, &value);
+}
+
+std::string get_string(const H5::H5Object& object, const char* name) {
+  if (!object.attrExists(name)) return {};
+  H5::Attribute attribute = object.openAttribute(name);
+  std::string value;
+  attribute.read(attribute.getStrType(), value);
+  return value;
+}
+double get_double(const H5::H5Object& object, const char* name) {
+  if (!object.attrExists(name)) return std::nan("");
+  double value = 0.0;
+  object.openAttribute(name).read(H5::PredType::NATIVE_DOUBLE, &value);
+  return value;
+}
+std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
+  if (!object.attrExists(name)) return 0;
+  std::uint64_t value = 0;
+  object.openAttribute(name).read(H5::PredType::NATIVE_UINT64, &value);
+  return value;
+}
+
+/// A chunked, shuffled, deflated float64 table (rows × columns) with an unlimited first dimension.
+void write_table(H5::Group& group, const char* name, const double* data, std::size_t rows, hsize_t columns) {
+  const hsize_t dims[2] = {rows, columns};
+  const hsize_t max_dims[2] = {H5S_UNLIMITED, columns};
+  const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(rows, 4096)), columns};
+  H5::DSetCreatPropList properties;
+  properties.setChunk(2, chunk);
+  properties.setShuffle();
+  properties.setDeflate(4);
+  H5::DataSet dataset = group.createDataSet(name, H5::PredType::NATIVE_DOUBLE,
+                                            H5::DataSpace(2, dims, max_dims), properties);
+  if (rows > 0) dataset.write(data, H5::PredType::NATIVE_DOUBLE);
+}
+
+void write_pairs(H5::Group& group, const char* name, const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> rows(2 * a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    rows[2 * i] = a[i];
+    rows[2 * i + 1] = b[i];
+  }
+  write_table(group, name, rows.data(), a.size(), 2);
+}
+
+std::vector<double> read_table(const H5::Group& group, const char* name, hsize_t& rows, hsize_t& columns) {
+  H5::DataSet dataset = group.openDataSet(name);
+  H5::DataSpace space = dataset.getSpace();
+  hsize_t dims[2] = {0, 1};
+  const int rank = space.getSimpleExtentDims(dims);
+  rows = dims[0];
+  columns = rank > 1 ? dims[1] : 1;
+  std::vector<double> data(rows * columns);
+  if (!data.empty()) dataset.read(data.data(), H5::PredType::NATIVE_DOUBLE);
+  return data;
+}
+
+void write_xdmf(const fs::path& file, const JobRecord& record) {
+  std::ofstream out(file);
+  const std::string h5 = archive_path(".", record.job_id).filename().string();
+  out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
+      << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+    const auto& s = record.snapshots[k];
+    const std::string base = h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k);
+    const std::size_t n = s.sphere_positions_m.size();
+    out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << s.time_s << "\"/>\n"
+        << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+        << "  <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+        << "/sphere_positions</DataItem></Geometry>\n"
+        << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+        << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
+  }
+  out << "</Grid>\n</Domain></Xdmf>\n";
+}
+
+}  // namespace
+
+fs::path archive_path(const fs::path& dir, const std::string& job_id) { return dir / (job_id + ".h5"); }
+
+fs::path write_archive(const fs::path& dir, const JobRecord& record) {
+  H5::Exception::dontPrint();
+  fs::create_directories(dir);
+  const fs::path final_path = archive_path(dir, record.job_id);
+  if (fs::exists(final_path)) throw ArchiveExists("job " + record.job_id + " is already archived at " + final_path.string());
+  const fs::path temporary = dir / ("." + record.job_id + ".h5.tmp");
+  fs::remove(temporary);
+  try {
+    H5::H5File file(temporary.string(), H5F_ACC_TRUNC);
+    H5::Group job_root = file.createGroup("job");
+    H5::Group job = job_root.createGroup(record.job_id);
+    put(job, "job_id", record.job_id);
+    put(job, "request", record.request_json);
+    put(job, "crop", record.crop_json);
+    put(job, "settings", record.settings_json);
+    put(job, "server_id", record.server_id);
+    put(job, "versions", record.versions);
+    put(job, "accepted", record.accepted_utc);
+    put(job, "started", record.started_utc);
+    put(job, "finished", record.finished_utc);
+    put(job, "seed", record.seed);
+    put(job, "wall_s", record.wall_s);
+    put(job, "steps", record.steps);
+    put(job, "dt_s", record.dt_s);
+    put(job, "released_grain_mass_kg", record.released_grain_mass_kg);
+    put(job, "straw_mass_kg", record.straw_mass_kg);
+    put(job, "grain_count", record.grain_count);
+    put(job, "straw_count", record.straw_count);
+    put(job, "reached_stop_fraction", std::uint64_t{record.reached_stop_fraction ? 1u : 0u});
+    write_pairs(job, "curve", record.t_s, record.fraction);
+    write_pairs(job, "straw_passed", record.straw_passed_t_s, record.straw_passed_mass_kg);
+    H5::Group fit = job.createGroup("fit");
+    put(fit, "model", record.fit.model);
+    put(fit, "a", record.fit.a);
+    put(fit, "b", record.fit.b);
+    put(fit, "a_stderr", record.fit.a_stderr);
+    put(fit, "b_stderr", record.fit.b_stderr);
+    put(fit, "r2", record.fit.r2);
+    put(fit, "rmse", record.fit.rmse);
+    put(fit, "t50_fit", record.fit.t50_fit_s);
+    put(fit, "t80_fit", record.fit.t80_fit_s);
+    put(fit, "t90_fit", record.fit.t90_fit_s);
+    put(fit, "t80_raw", record.fit.t80_raw_s);
+    put(fit, "converged", std::uint64_t{record.fit.converged ? 1u : 0u});
+    H5::Group snapshots = job.createGroup("snapshots");
+    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+      const auto& s = record.snapshots[k];
+      H5::Group g = snapshots.createGroup(std::to_string(k));
+      put(g, "time_s", s.time_s);
+      put(g, "box_z_m", s.box_z_m);
+      write_table(g, "sphere_positions", s.sphere_positions_m.empty() ? nullptr : s.sphere_positions_m[0].data(),
+                  s.sphere_positions_m.size(), 3);
+      write_table(g, "sphere_radii", s.sphere_radii_m.data(), s.sphere_radii_m.size(), 1);
+      write_table(g, "straw_nodes", s.straw_nodes_m.empty() ? nullptr : s.straw_nodes_m[0].data(),
+                  s.straw_nodes_m.size(), 3);
+      std::vector<double> offsets(s.straw_offsets.begin(), s.straw_offsets.end());
+      write_table(g, "straw_offsets", offsets.data(), offsets.size(), 1);
+    }
+    file.flush(H5F_SCOPE_GLOBAL);
+    file.close();
+  } catch (const H5::Exception& e) {
+    fs::remove(temporary);
+    throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg());
+  }
+  {
+    // Make the bytes durable before the name appears.
+    std::FILE* f = std::fopen(temporary.c_str(), "rb");
+    if (f != nullptr) {
+      (void)fsync(fileno(f));
+      std::fclose(f);
+    }
+  }
+  if (!record.snapshots.empty()) write_xdmf(dir / (record.job_id + ".xmf"), record);
+  // link() fails with EEXIST instead of replacing: never overwrite an archived result.
+  if (::link(temporary.c_str(), final_path.c_str()) != 0) {
+    const int error = errno;
+    fs::remove(temporary);
+    if (error == EEXIST) throw ArchiveExists("job " + record.job_id + " is already archived at " + final_path.string());
+    throw std::runtime_error("cannot create " + final_path.string() + ": " + std::strerror(error));
+  }
+  fs::remove(temporary);
+  return final_path;
+}
+
+JobRecord read_archive(const fs::path& path, bool with_snapshots) {
+  H5::Exception::dontPrint();
+  JobRecord record;
+  try {
+    H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    H5::Group root = file.openGroup("job");
+    if (root.getNumObjs() != 1) throw std::runtime_error(path.string() + ": expected exactly one job in /job");
+    record.job_id = root.getObjnameByIdx(0);
+    H5::Group job = root.openGroup(record.job_id);
+    record.request_json = get_string(job, "request");
+    record.crop_json = get_string(job, "crop");
+    record.settings_json = get_string(job, "settings");
+    record.server_id = get_string(job, "server_id");
+    record.versions = get_string(job, "versions");
+    record.accepted_utc = get_string(job, "accepted");
+    record.started_utc = get_string(job, "started");
+    record.finished_utc = get_string(job, "finished");
+    record.seed = get_u64(job, "seed");
+    record.wall_s = get_double(job, "wall_s");
+    record.steps = get_u64(job, "steps");
+    record.dt_s = get_double(job, "dt_s");
+    record.released_grain_mass_kg = get_double(job, "released_grain_mass_kg");
+    record.straw_mass_kg = get_double(job, "straw_mass_kg");
+    record.grain_count = get_u64(job, "grain_count");
+    record.straw_count = get_u64(job, "straw_count");
+    record.reached_stop_fraction = get_u64(job, "reached_stop_fraction") != 0;
+    hsize_t rows = 0, columns = 0;
+    auto curve = read_table(job, "curve", rows, columns);
+    for (hsize_t i = 0; i < rows; ++i) {
+      record.t_s.push_back(curve[2 * i]);
+      record.fraction.push_back(curve[2 * i + 1]);
+    }
+    auto straw = read_table(job, "straw_passed", rows, columns);
+    for (hsize_t i = 0; i < rows; ++i) {
+      record.straw_passed_t_s.push_back(straw[2 * i]);
+      record.straw_passed_mass_kg.push_back(straw[2 * i + 1]);
+    }
+    H5::Group fit = job.openGroup("fit");
+    record.fit.model = get_string(fit, "model");
+    record.fit.a = get_double(fit, "a");
+    record.fit.b = get_double(fit, "b");
+    record.fit.a_stderr = get_double(fit, "a_stderr");
+    record.fit.b_stderr = get_double(fit, "b_stderr");
+    record.fit.r2 = get_double(fit, "r2");
+    record.fit.rmse = get_double(fit, "rmse");
+    record.fit.t50_fit_s = get_double(fit, "t50_fit");
+    record.fit.t80_fit_s = get_double(fit, "t80_fit");
+    record.fit.t90_fit_s = get_double(fit, "t90_fit");
+    record.fit.t80_raw_s = get_double(fit, "t80_raw");
+    record.fit.converged = get_u64(fit, "converged") != 0;
+    if (with_snapshots && job.nameExists("snapshots")) {
+      H5::Group snapshots = job.openGroup("snapshots");
+      for (hsize_t k = 0; k < snapshots.getNumObjs(); ++k) {
+        H5::Group g = snapshots.openGroup(std::to_string(k));
+        SnapshotRecord s;
+        s.time_s = get_double(g, "time_s");
+        s.box_z_m = get_double(g, "box_z_m");
+        auto positions = read_table(g, "sphere_positions", rows, columns);
+        for (hsize_t i = 0; i < rows; ++i) s.sphere_positions_m.push_back({positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]});
+        s.sphere_radii_m = read_table(g, "sphere_radii", rows, columns);
+        auto nodes = read_table(g, "straw_nodes", rows, columns);
+        for (hsize_t i = 0; i < rows; ++i) s.straw_nodes_m.push_back({nodes[3 * i], nodes[3 * i + 1], nodes[3 * i + 2]});
+        for (double o : read_table(g, "straw_offsets", rows, columns)) s.straw_offsets.push_back(static_cast<std::uint64_t>(o));
+        record.snapshots.push_back(std::move(s));
+      }
+    }
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error("cannot read archive " + path.string() + ": " + e.getDetailMsg());
+  }
+  return record;
+}
+
+std::size_t remove_stale_temporaries(const fs::path& dir) {
+  std::size_t removed = 0;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 8 && name.front() == '.' && name.ends_with(".h5.tmp")) {
+      fs::remove(entry.path(), error);
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+}  // namespace winnow::archive
+
+namespace winnow::archive {
+std::string hdf5_version() {
+  return "HDF5 " + std::to_string(H5_VERS_MAJOR) + "." + std::to_string(H5_VERS_MINOR) + "." +
+         std::to_string(H5_VERS_RELEASE);
+}
+}  // namespace winnow::archive

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The queue of accepted jobs: highest priority first, then in order of acceptance. Workers block
+// in pop() until a job is there or their stop token is set.
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <stop_token>
+#include <string>
+
+namespace winnow::server {
+
+template <class Job>
+class JobQueue {
+ public:
+  struct Entry {
+    std::int32_t priority;
+    std::uint64_t sequence;
+    std::shared_ptr<Job> job;
+    bool operator<(const Entry& other) const {
+      if (priority != other.priority) return priority > other.priority;
+      return sequence < other.sequence;
+    }
+  };
+
+  void push(std::int32_t priority, std::uint64_t sequence, std::shared_ptr<Job> job) {
+    {
+      std::lock_guard lock(m_mutex);
+      m_entries.insert(Entry{priority, sequence, std::move(job)});
+    }
+    m_ready.notify_one();
+  }
+
+  /// The next job, or null when stop was requested.
+  std::shared_ptr<Job> pop(std::stop_token stop) {
+    std::unique_lock lock(m_mutex);
+    if (!m_ready.wait(lock, stop, [&] { return !m_entries.empty(); }) || stop.stop_requested()) return nullptr;
+    auto job = m_entries.begin()->job;
+    m_entries.erase(m_entries.begin());
+    return job;
+  }
+
+  /// Removes the job with this id; true if it was queued.
+  bool remove(const std::string& job_id) {
+    std::lock_guard lock(m_mutex);
+    for (auto it = m_entries.begin(); it != m_entries.end(); ++it) {
+      if (it->job->id == job_id) {
+        m_entries.erase(it);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  [[nodiscard]] std::size_t size() const {
+    std::lock_guard lock(m_mutex);
+    return m_entries.size();
+  }
+
+ private:
+  mutable std::mutex m_mutex;
+  std::condition_variable_any m_ready;
+  std::set<Entry> m_entries;
+};
+
+}  // namespace winnow::server

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Runs one experiment on the calling thread and turns what the engine reports into plain values:
+// progress reports and curve increments at a bounded rate (at most one of each per
+// report_interval of wall time, plus the last), and at the end an archive::JobRecord with the
+// curve, the fit (analysis::fit_curve) and the snapshots. Knows the engine, not DDS.
+
+#include "winnow/archive/archive.hpp"
+#include "winnow/experiment/experiment.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <span>
+#include <stop_token>
+#include <string>
+
+namespace winnow::server {
+
+struct ProgressReport {
+  std::string phase;          ///< filling | settling | agitating | separating | done
+  double progress = 0.0;      ///< 0..1 of the run's simulated time
+  double simulated_s = 0.0;
+  double separated_fraction = 0.0;
+  std::uint64_t steps = 0;
+  double wall_s = 0.0;
+  double eta_s = -1.0;        ///< < 0 = unknown
+};
+
+class JobSink {
+ public:
+  virtual ~JobSink() = default;
+  virtual void on_progress(const ProgressReport& report) = 0;
+  /// New curve points; first_index numbers the first of them in the whole curve.
+  virtual void on_points(std::uint32_t first_index, std::span<const double> t_s, std::span<const double> fraction) = 0;
+};
+
+struct RunOutcome {
+  bool cancelled = false;
+  archive::JobRecord record;  ///< curve, fit, straw passes, snapshots, counts, wall time
+};
+
+/// Throws what run_experiment throws (engine::InvalidConfig, std::bad_alloc, …).
+RunOutcome run_job(const experiment::ExperimentConfig& config, JobSink& sink, std::stop_token stop,
+                   std::chrono::duration<double> report_interval);
+
+/// The fit and raw t_0.8 of a curve (model: Weibull); never throws.
+archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<double>& fraction);
+
+}  // namespace winnow::server

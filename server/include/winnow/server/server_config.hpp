@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The server's configuration: a value built from JSON (the embedded default, overlaid by a file,
+// overlaid by command-line flags), checked once by validate(), then immutable. Units in the names.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace winnow::server {
+
+struct ServerConfig {
+  std::uint32_t domain_id = 0;
+  std::string server_id;              ///< empty = the host name; must stay the same across restarts
+  /// Cyclone DDS configuration (XML, or file:// URIs, as CYCLONEDDS_URI takes them). Used only
+  /// when the CYCLONEDDS_URI environment variable is unset; empty = the loopback-only default.
+  std::string dds_config;
+  int workers = 0;                    ///< jobs in parallel; 0 = one per core
+  int threads_per_job = 1;            ///< engine threads of one job (a request may ask for fewer)
+  std::filesystem::path archive_dir = "winnow-archive";
+  std::filesystem::path journal_path; ///< empty = <archive_dir>/journal.sqlite
+  std::filesystem::path log_file;     ///< empty = <archive_dir>/winnowd.log; "-" = console only
+  std::string log_level = "info";     ///< trace | debug | info | warn | error | critical | off
+  double status_interval_s = 0.2;     ///< at most one JobStatus and one SeparationSample per job per interval
+  double retention_s = 3600.0;        ///< finished jobs' DDS instances are disposed after this
+  double drain_timeout_s = 10.0;      ///< on SIGTERM, running jobs get this long to finish
+  double crop_set_wait_s = 2.0;       ///< a request naming an unknown crop set waits this long for it
+  std::size_t max_string_bytes = 256; ///< longest job id, owner, preset or crop set id accepted
+  std::size_t max_queue = 10000;      ///< queued jobs beyond this are rejected
+  double max_simulated_s = 600.0;     ///< settle + agitation + duration of one job
+  double max_bodies = 200000.0;       ///< estimated grains + straws of one job
+  bool share_work = true;             ///< claim jobs through JobClaim when several servers share a domain
+  double claim_settle_s = 0.3;        ///< wait after claiming before running (claims of others arrive)
+
+  [[nodiscard]] std::filesystem::path resolved_journal_path() const;
+  [[nodiscard]] std::filesystem::path resolved_log_file() const;
+  [[nodiscard]] int resolved_workers() const;
+};
+
+/// The embedded default configuration (the same as deploy/winnowd.json).
+[[nodiscard]] const nlohmann::json& default_config_json();
+
+/// Overlays `document` on `config`; every problem (unknown key, wrong type) is appended to errors.
+void apply_json(const nlohmann::json& document, ServerConfig& config, std::vector<std::string>& errors);
+
+/// Range checks, each error naming its field.
+[[nodiscard]] std::vector<std::string> validate(const ServerConfig& config);
+
+[[nodiscard]] nlohmann::json to_json(const ServerConfig& config);
+
+/// The loopback-only Cyclone DDS configuration (deploy/cyclonedds-loopback.xml).
+[[nodiscard]] const std::string& loopback_dds_config();
+
+}  // namespace winnow::server

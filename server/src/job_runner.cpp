@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/server/job_runner.hpp"
+
+#include "winnow/analysis/curve_fit.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace winnow::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* phase_name(experiment::Phase phase) {
+  switch (phase) {
+    case experiment::Phase::filling: return "filling";
+    case experiment::Phase::settling: return "settling";
+    case experiment::Phase::agitating: return "agitating";
+    case experiment::Phase::separating: return "separating";
+    case experiment::Phase::done: return "done";
+  }
+  return "unknown";
+}
+
+// Collects the engine's callbacks and forwards them to the sink at most once per interval.
+class RateLimitedObserver final : public experiment::ExperimentObserver {
+ public:
+  RateLimitedObserver(JobSink& sink, std::chrono::duration<double> interval, archive::JobRecord& record)
+      : m_sink(sink), m_interval(interval), m_record(record), m_start(Clock::now()) {}
+
+  void on_progress(const experiment::Progress& progress) override {
+    m_last = progress;
+    if (Clock::now() - m_last_report >= m_interval) flush();
+  }
+  void on_samples(std::span<const experiment::CurvePoint> points) override {
+    for (const auto& p : points) {
+      m_record.t_s.push_back(p.t_s);
+      m_record.fraction.push_back(p.fraction);
+    }
+  }
+  void on_snapshot(const engine::Snapshot& snapshot) override {
+    archive::SnapshotRecord s;
+    s.time_s = snapshot.time_s;
+    s.box_z_m = snapshot.box_z_m;
+    for (const auto& p : snapshot.sphere_positions) s.sphere_positions_m.push_back({p.x(), p.y(), p.z()});
+    s.sphere_radii_m = snapshot.sphere_radii_m;
+    s.straw_offsets.push_back(0);
+    for (const auto& straw : snapshot.straw_nodes) {
+      for (const auto& p : straw) s.straw_nodes_m.push_back({p.x(), p.y(), p.z()});
+      s.straw_offsets.push_back(s.straw_nodes_m.size());
+    }
+    m_record.snapshots.push_back(std::move(s));
+  }
+
+  void flush() {
+    m_last_report = Clock::now();
+    const double wall = std::chrono::duration<double>(m_last_report - m_start).count();
+    ProgressReport report;
+    report.phase = phase_name(m_last.phase);
+    report.progress = m_last.fraction_done;
+    report.simulated_s = m_last.simulated_s;
+    report.separated_fraction = m_last.separated_fraction;
+    report.steps = m_last.steps;
+    report.wall_s = wall;
+    report.eta_s = m_last.fraction_done > 1e-6 ? wall * (1.0 - m_last.fraction_done) / m_last.fraction_done : -1.0;
+    if (m_sent < m_record.t_s.size()) {
+      const std::size_t n = m_record.t_s.size() - m_sent;
+      m_sink.on_points(static_cast<std::uint32_t>(m_sent), std::span(m_record.t_s).subspan(m_sent, n),
+                       std::span(m_record.fraction).subspan(m_sent, n));
+      m_sent = m_record.t_s.size();
+    }
+    m_sink.on_progress(report);
+  }
+
+  [[nodiscard]] double wall_s() const { return std::chrono::duration<double>(Clock::now() - m_start).count(); }
+
+ private:
+  JobSink& m_sink;
+  std::chrono::duration<double> m_interval;
+  archive::JobRecord& m_record;
+  Clock::time_point m_start;
+  Clock::time_point m_last_report{};
+  experiment::Progress m_last{};
+  std::size_t m_sent = 0;
+};
+
+double or_nan(const std::optional<double>& x) { return x ? *x : std::numeric_limits<double>::quiet_NaN(); }
+
+}  // namespace
+
+archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<double>& fraction) {
+  archive::FitRecord fit;
+  fit.model = "weibull";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  fit.a = fit.b = fit.a_stderr = fit.b_stderr = fit.r2 = fit.rmse = nan;
+  fit.t50_fit_s = fit.t80_fit_s = fit.t90_fit_s = fit.t80_raw_s = nan;
+  try {
+    fit.t80_raw_s = or_nan(analysis::crossing_time(t_s, fraction, 0.8));
+    // t = 0 with S = 0 carries no information for the Weibull model and t^b is singular there.
+    std::vector<double> t, s;
+    for (std::size_t i = 0; i < t_s.size(); ++i) {
+      if (t_s[i] > 0.0) {
+        t.push_back(t_s[i]);
+        s.push_back(fraction[i]);
+      }
+    }
+    const analysis::CurveFit f = analysis::fit_curve(t, s, analysis::CurveModel::weibull);
+    fit.a = f.a;
+    fit.b = f.b;
+    fit.a_stderr = f.a_stderr;
+    fit.b_stderr = f.b_stderr;
+    fit.r2 = f.r2;
+    fit.rmse = f.rmse;
+    fit.t50_fit_s = or_nan(f.t50_fit_s);
+    fit.t80_fit_s = or_nan(f.t80_fit_s);
+    fit.t90_fit_s = or_nan(f.t90_fit_s);
+    fit.converged = f.converged;
+  } catch (const std::exception&) {
+    fit.converged = false;  // too few points or non-finite values: the record says so by NaN
+  }
+  return fit;
+}
+
+RunOutcome run_job(const experiment::ExperimentConfig& config, JobSink& sink, std::stop_token stop,
+                   std::chrono::duration<double> report_interval) {
+  RunOutcome outcome;
+  auto& record = outcome.record;
+  RateLimitedObserver observer(sink, report_interval, record);
+  const experiment::ExperimentResult result = experiment::run_experiment(config, observer, stop);
+  // The result's curve is authoritative (the increments are the same points).
+  record.t_s.clear();
+  record.fraction.clear();
+  for (const auto& p : result.curve) {
+    record.t_s.push_back(p.t_s);
+    record.fraction.push_back(p.fraction);
+  }
+  observer.flush();
+  for (const auto& pass : result.straw_passed) {
+    record.straw_passed_t_s.push_back(pass.t_s);
+    record.straw_passed_mass_kg.push_back(pass.mass_kg);
+  }
+  record.seed = config.settings.seed;
+  record.wall_s = observer.wall_s();
+  record.steps = result.steps;
+  record.dt_s = result.dt_s;
+  record.released_grain_mass_kg = result.released_grain_mass_kg;
+  record.straw_mass_kg = result.straw_mass_kg;
+  record.grain_count = result.grain_count;
+  record.straw_count = result.straw_count;
+  record.reached_stop_fraction = result.reached_stop_fraction;
+  outcome.cancelled = result.cancelled;
+  if (!outcome.cancelled) record.fit = fit_record(record.t_s, record.fraction);
+  return outcome;
+}
+
+}  // namespace winnow::server

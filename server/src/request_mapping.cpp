@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/server/request_mapping.hpp"
+
+#include "winnow/config/experiment_json.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace winnow::server {
+
+using nlohmann::json;
+
+namespace {
+
+std::string preset_list() {
+  std::string names;
+  for (const auto& n : experiment::preset_names()) names += (names.empty() ? "" : ", ") + n;
+  return names;
+}
+
+void add(std::vector<std::string>& errors, const std::vector<engine::ConfigError>& found) {
+  for (const auto& e : found) errors.push_back(e.message());
+}
+
+std::string number(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+}  // namespace
+
+int job_threads(const json& request, const ServerConfig& limits) {
+  int threads = limits.threads_per_job;
+  if (auto s = request.find("settings"); s != request.end() && s->contains("threads") && (*s)["threads"].is_number_integer()) {
+    threads = std::clamp((*s)["threads"].get<int>(), 1, limits.threads_per_job);
+  }
+  return threads;
+}
+
+Resolution resolve_request(const json& request, const std::map<std::string, json>& crop_sets,
+                           const ServerConfig& limits) {
+  Resolution out;
+  const std::string preset_name = request.value("preset", std::string());
+  const auto base = experiment::preset(preset_name.empty() ? "default" : preset_name);
+  if (!base) {
+    out.errors.push_back("preset = \"" + preset_name.substr(0, 64) + "\": unknown preset (known: " + preset_list() + ")");
+    return out;
+  }
+  out.config = *base;
+  std::vector<engine::ConfigError> problems;
+
+  const std::string set_id = request.value("crop_set_id", std::string());
+  if (!set_id.empty()) {
+    const auto it = crop_sets.find(set_id);
+    if (it == crop_sets.end()) {
+      out.errors.push_back("crop_set_id = \"" + set_id + "\": unknown crop set");
+      return out;
+    }
+    const json& set = it->second;
+    experiment::CropParameters set_base = out.config.crop;
+    const std::string set_preset = set.value("preset", std::string());
+    if (!set_preset.empty()) {
+      const auto p = experiment::preset(set_preset);
+      if (!p) {
+        out.errors.push_back("crop set \"" + set_id + "\" preset = \"" + set_preset + "\": unknown preset");
+        return out;
+      }
+      set_base = p->crop;
+    }
+    out.config.crop = config::crop_from_json(set.value("crop", json::object()), &set_base,
+                                             "crop_set[" + set_id + "].crop", problems);
+  }
+  const experiment::CropParameters crop_base = out.config.crop;
+  const experiment::ExperimentSettings settings_base = out.config.settings;
+  out.config.crop = config::crop_from_json(request.value("crop", json::object()), &crop_base, "crop", problems);
+  out.config.settings =
+      config::settings_from_json(request.value("settings", json::object()), &settings_base, "settings", problems);
+  add(out.errors, problems);
+  if (!out.errors.empty()) return out;
+
+  out.config.settings.threads = job_threads(request, limits);
+  add(out.errors, experiment::validate(out.config));
+  if (!out.errors.empty()) return out;
+
+  // The server's limits: a valid but absurd job must not occupy a worker for days or eat memory.
+  const auto& s = out.config.settings;
+  const auto& c = out.config.crop;
+  const double simulated = s.settle_s + s.agitation_s + s.duration_s;
+  if (simulated > limits.max_simulated_s) {
+    out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number(simulated) +
+                         " s exceeds this server's max_simulated_s = " + number(limits.max_simulated_s) + " s");
+  }
+  const double area = s.box_length_x_m * s.box_length_y_m;
+  const double grains = s.grain_area_density_kg_per_m2 * area / c.grain_mass_kg;
+  const double straws = s.straw_area_density_kg_per_m2 * area / (c.straw_unit_mass_kg_per_m * c.straw_length_m);
+  const double bodies = grains + straws * (c.straw_segments + 1);
+  if (!std::isfinite(bodies) || bodies > limits.max_bodies) {
+    out.errors.push_back("settings.box_length_x_m: about " + number(std::round(grains)) + " grains and " +
+                         number(std::round(straws)) + " straws exceed this server's max_bodies = " +
+                         number(limits.max_bodies) + " (smaller box or lower area densities)");
+  }
+  for (double t : s.snapshot_times_s) {
+    if (t < 0 || t > s.duration_s) {
+      out.errors.push_back("settings.snapshot_times_s: " + number(t) + " is outside [0, duration_s]");
+      break;
+    }
+  }
+  if (s.snapshot_times_s.size() > 1000) out.errors.push_back("settings.snapshot_times_s: at most 1000 snapshots");
+  return out;
+}
+
+}  // namespace winnow::server
