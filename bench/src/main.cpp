@@ -43,7 +43,10 @@ struct Options {
   std::string anchors_dir = "/tmp/winnow-anchors";
   std::string trace_dir = "/tmp/winnow-bench";
   std::string json_path;
-  std::string velocity_frame = "world";
+  // The engine integrates in the box frame and takes SphereSpec::velocity as relative to the box
+  // (simulation.cpp add_sphere; kinetic_energy adds the box velocity back), while the anchor's
+  // state is in the world frame: subtract the box velocity at t = 0.
+  std::string velocity_frame = "box";
   bool no_fork = false;
 };
 

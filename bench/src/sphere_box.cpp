@@ -158,8 +158,11 @@ std::vector<CaseResult> run_sphere_box(const SphereBoxCase& c) {
   r.spheres = sim.sphere_count();
   counter.passed = 0;
   sample();
+  // Samples like LIGGGHTS' thermo output: at the first step of the run, at every multiple of
+  // sample_every of the step count (which includes the warm-up), and at the last step.
   for (std::uint64_t done = 0; done < c.timed_steps;) {
-    const std::uint64_t n = std::min(c.sample_every, c.timed_steps - done);
+    const std::uint64_t to_multiple = c.sample_every - sim.step_count() % c.sample_every;
+    const std::uint64_t n = std::min(to_multiple, c.timed_steps - done);
     const double bodies = static_cast<double>(sim.sphere_count());
     const double w0 = wall_clock_s(), c0 = process_cpu_s();
     sim.run(n, counter);

@@ -32,7 +32,7 @@ struct SphereBoxCase {
   std::uint64_t timed_steps = 20000;  ///< one period of 5 Hz at dt = 1e-5
   std::uint64_t sample_every = 1000;  ///< like the LIGGGHTS thermo output
   std::string trace_csv;              ///< where the (t_s, mean_z_m) trace is written ("" = nowhere)
-  VelocityFrame velocity_frame = VelocityFrame::world;
+  VelocityFrame velocity_frame = VelocityFrame::box;
 };
 
 /// Workload (a). Returns one result.
