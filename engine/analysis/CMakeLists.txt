@@ -3,7 +3,9 @@
 add_library(winnow_analysis
   src/curve_fit.cpp
   src/design.cpp
+  src/distributions.cpp
   src/input_error.cpp
+  src/regression.cpp
 )
 add_library(winnow::analysis ALIAS winnow_analysis)
 target_include_directories(winnow_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
