@@ -258,7 +258,7 @@ double grain_radius_sample(const CropParameters& c, std::mt19937_64& rng) {
 }
 
 // The grain layer: a square lattice with jitter, in as many layers as needed, the lowest just above
-// `floor_z` (world frame), at rest. Kernel mass scales with r³ (constant kernel density).
+// `floor_z` (box frame). Kernel mass scales with r³ (constant kernel density).
 std::vector<engine::SphereSpec> grain_layer(const ExperimentConfig& config, std::size_t count, double floor_z,
                                             std::mt19937_64& rng) {
   const auto& c = config.crop;
@@ -478,10 +478,13 @@ engine::SimulationConfig initial_scene(const ExperimentConfig& config) {
   return sim_config;
 }
 
-std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m) {
+std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m,
+                                              double box_velocity_m_per_s) {
   // Its own stream, so that the grain layer does not depend on how many draws the fill took.
   std::mt19937_64 rng(config.settings.seed ^ 0x9e3779b97f4a7c15ULL);
-  return grain_layer(config, grain_count_for(config), top_z_m, rng);
+  auto grains = grain_layer(config, grain_count_for(config), top_z_m, rng);
+  for (auto& g : grains) g.velocity = Vec3(0.0, 0.0, -box_velocity_m_per_s);
+  return grains;
 }
 
 ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer, std::stop_token stop) {
@@ -516,6 +519,7 @@ ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserv
   oscillation.frequency_hz = s.frequency_hz;
   oscillation.enabled = true;
   sim.set_oscillation(oscillation);
+  const double oscillation_start_s = sim.time_s();
   advance(s.agitation_s, Phase::agitating);
   if (stop.stop_requested()) {
     result.cancelled = true;
@@ -528,8 +532,9 @@ ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserv
   counter.set_release_time(release_time);
   for (auto& p : counter.straw_passed) p.t_s -= release_time;
   const double top = sim.highest_straw_point_m();
-  const double floor = std::isfinite(top) ? top : 0.0;
-  const auto grains = grain_release(config, floor + sim.box_z_m());
+  const double omega = 2.0 * std::numbers::pi * s.frequency_hz;
+  const double box_velocity = s.amplitude_m * omega * std::cos(omega * (release_time - oscillation_start_s));
+  const auto grains = grain_release(config, std::isfinite(top) ? top : 0.0, box_velocity);
   for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
   result.grain_count = grains.size();
   sim.add_spheres(grains);

@@ -132,9 +132,11 @@ struct ExperimentResult {
 /// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.
 [[nodiscard]] engine::SimulationConfig initial_scene(const ExperimentConfig& config);
 
-/// The grain layer that run_experiment releases: kernels at rest on a jittered lattice whose lowest
-/// layer sits just above `top_z_m` (world frame, the highest straw point).
-[[nodiscard]] std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m);
+/// The grain layer that run_experiment releases: kernels on a jittered lattice whose lowest layer
+/// sits just above `top_z_m` (box frame, the highest straw point), at rest in the world frame, so
+/// moving at −box_velocity relative to the box (the engine's bodies live in the box frame).
+[[nodiscard]] std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m,
+                                                            double box_velocity_m_per_s = 0.0);
 
 /// Runs the whole experiment. Throws engine::InvalidConfig when validate() finds problems.
 /// Returns early with cancelled = true when stop is requested.
