@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Analysis: curve fits, designs, regression. Eigen only.
 add_library(winnow_analysis
+  src/comparison.cpp
   src/curve_fit.cpp
   src/design.cpp
   src/distributions.cpp

@@ -6,7 +6,8 @@
 // Recipes §6.4, and Abramowitz & Stegun 26.5.8), using the symmetry I_x(a, b) = 1 − I_{1−x}(b, a)
 // where the fraction converges slowly. ln B(a, b) is formed without differencing large lgamma
 // values (Stirling remainders), and the t distribution passes x and 1 − x separately, so the
-// two-sided p-value is accurate to ~1e-13 for ν ≤ 1e3 and still ~1e-8 relative at ν = 1e9;
+// two-sided p-value matches closed forms (ν = 1, 2, 3) to 1e-13 and tables (ν = 5 … 30) to
+// their 9 digits, and is still ~1e-8 relative at ν = 1e9;
 // no normal approximation is used at any ν.
 
 namespace winnow::analysis {
