@@ -11,7 +11,19 @@
 //   → second half: v += a dt/2
 //   → remove and report bodies that passed the grating → observer
 //
-// Determinism: the same config and thread count give the same trajectory bit for bit.
+// Frame: the engine integrates in the box frame (the box's acceleration enters as an inertial
+// force, box.hpp), so positions and velocities in SphereSpec/StrawSpec and in the read-access
+// spans below are relative to the box; Snapshot and kinetic_energy_j() are in the world frame.
+//
+// Determinism: the same config and the same sequence of calls give the same trajectory bit for
+// bit, and the thread count does not change it either: every pair's force is computed into its
+// own slot of a per-pair buffer (in parallel), then each body sums its pairs in the fixed order
+// of the neighbour list; the list build, body removal and reordering are serial. So 1 and 2
+// threads give identical trajectories (tested).
+//
+// Storage: spheres are reordered by grid cell at every neighbour-list rebuild (for locality);
+// ids (sphere_ids(), Snapshot, PassedBody) are stable. Straw nodes keep their order (a straw's
+// nodes are contiguous; straw_first_node()).
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
@@ -79,12 +91,29 @@ class Simulation {
   [[nodiscard]] std::span<const Vec3> sphere_angular_velocities() const;
   [[nodiscard]] std::span<const Vec3> straw_node_positions() const;   ///< all straws' nodes, concatenated
   [[nodiscard]] std::span<const Vec3> straw_node_velocities() const;
+  /// Stable ids of the spheres, in the storage order of sphere_positions().
+  [[nodiscard]] std::span<const std::uint32_t> sphere_ids() const;
+  /// Global index of the first node of straw `straw` (storage order; straws are never reordered,
+  /// only compacted when one passes the grating).
+  [[nodiscard]] std::size_t straw_first_node(std::size_t straw) const;
+  /// Potential energy [J]: gravity (−m g·x in the box frame, meaningful with the box at rest),
+  /// the normal elastic energy of every contact (Hertz 2/5 K δ^{5/2}, linear ½ k_n δ²; the
+  /// tangential springs are not counted, so use it for frictionless checks) and the straws'
+  /// axial and bending springs.
+  [[nodiscard]] double potential_energy_j() const;
   /// Applies an external force on one straw node (global node index), kept until changed; and
   /// pins nodes in place (velocity held at zero). For bending and vibration tests.
   void set_node_external_force(std::size_t node, const Vec3& force_n);
   void set_node_fixed(std::size_t node, bool fixed);
   /// The same for spheres (index in storage order).
   void set_sphere_external_force(std::size_t sphere, const Vec3& force_n);
+  /// Clamps one end of a straw (node 0, or the last node with last_end): the end node is fixed
+  /// and a wall joint of stiffness 2 k_b (a half-segment joint, straw.hpp) holds the end segment
+  /// to its current direction, as a built-in beam end. Cantilever tests and holders.
+  void clamp_straw_end(std::size_t straw, bool last_end);
+  /// Mass-proportional viscous drag F = −rate · m · v on every body's translation (box frame),
+  /// 0 (the default) = off. For quasi-static tests (damping a straw to rest); not physical.
+  void set_background_damping(double rate_per_s);
 
   /// Number of candidate pairs in the current neighbour lists, by kind (for tests: the search is
   /// compared with brute force over all pairs within the cut-off distance).
@@ -93,7 +122,10 @@ class Simulation {
     std::vector<std::pair<std::uint32_t, std::uint32_t>> sphere_segment;   ///< sphere id, segment index
     std::vector<std::pair<std::uint32_t, std::uint32_t>> segment_segment;  ///< segment indices
   };
-  /// Pairs whose surfaces are closer than the skin; from the list (search) or brute force.
+  /// Pairs whose surfaces are closer than the skin at the current positions, found by the cell
+  /// grid search the lists are built with (brute_force = false) or by testing all pairs (true).
+  /// Adjacent segments of one straw are excluded in both. Each pair is (smaller id, larger id)
+  /// for sphere–sphere and segment–segment; sorted.
   [[nodiscard]] NeighbourPairs neighbour_pairs(bool brute_force) const;
 
   /// Approximate bytes of engine state per body (positions, velocities, lists, history).

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The box in its own frame: footprint [0, Lx] × [0, Ly], the grating's bar tops at z = 0, a lid
+// at z = height when closed. The engine integrates in this frame; the box's vertical motion
+// z(t) = A sin(2π f (t − t0) + φ) enters as the inertial force −m z''(t) on every body
+// (a translating frame needs nothing else), and world positions are box positions + z(t).
+//
+// Grating: bars of square cross-section w (top at z = 0, bottom at −w) running along x at
+// y = k·p and along y at x = k·p, pitch p = aperture + w, for integer k with the centre line
+// inside [0, L] (with walls) or for every k (periodic: the lattice repeats, so L should be a
+// multiple of p for a seamless pattern). The apertures are the p − w squares between them.
+// The bars near a body are found by index arithmetic: k from floor((u − reach)/p) to
+// ceil((u + reach)/p), O(1) per body. Where an x-bar and a y-bar cross, both can report the same
+// top-face contact; the caller keeps only the deeper of two contacts with (nearly) the same
+// normal, so a body on a crossing is pushed once.
+
+#include "winnow/engine/config.hpp"
+#include "winnow/engine/contact_geometry.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace winnow::engine {
+
+/// Identifies a wall or bar in a body's contact slots (stable over time).
+/// 0..5: walls x=0, x=Lx, y=0, y=Ly, floor (grating disabled), lid; bars: 16 + 2·(k + 2^20) + axis.
+using ObstacleKey = std::uint32_t;
+inline constexpr ObstacleKey no_obstacle = 0xffffffffu;
+
+class Box {
+ public:
+  Box() = default;
+  explicit Box(const BoxSettings& settings);
+
+  [[nodiscard]] const BoxSettings& settings() const { return m_settings; }
+  [[nodiscard]] bool periodic() const { return m_settings.lateral == LateralBoundary::periodic; }
+  [[nodiscard]] double pitch_m() const { return m_pitch; }
+
+  /// Box displacement, velocity and acceleration at time t.
+  [[nodiscard]] double z_m(double t) const;
+  [[nodiscard]] double velocity_m_per_s(double t) const;
+  [[nodiscard]] double acceleration_m_per_s2(double t) const;
+  /// Restarts the motion at time t_now (phase relative to t_now).
+  void set_oscillation(const OscillationSettings& oscillation, double t_now);
+
+  /// Range of indices k of the bars running along `axis` (0: x, 1: y) whose section may lie within
+  /// `reach` of the across coordinate u (y for axis 0, x for axis 1). Empty (k_lo > k_hi) when
+  /// the grating is off.
+  void bar_range(int axis, double u, double reach, long& k_lo, long& k_hi) const;
+  [[nodiscard]] Bar bar(int axis, long k) const { return Bar{axis, static_cast<double>(k) * m_pitch, 0.0, m_bar_width}; }
+  [[nodiscard]] static ObstacleKey bar_key(int axis, long k) {
+    return 16u + 2u * static_cast<std::uint32_t>(k + (1L << 20)) + static_cast<std::uint32_t>(axis);
+  }
+  /// The plane walls that exist: normal pointing into the box, a point on it, its key.
+  struct Wall {
+    Vec3 point;
+    Vec3 normal;
+    ObstacleKey key;
+  };
+  [[nodiscard]] const std::vector<Wall>& walls() const { return m_walls; }
+
+ private:
+  BoxSettings m_settings{};
+  double m_pitch = 0.015;
+  double m_bar_width = 0.003;
+  long m_k_max_x = 0;  ///< last bar index across x (bars along y at x = k p)
+  long m_k_max_y = 0;
+  double m_t0 = 0.0;
+  std::vector<Wall> m_walls;
+};
+
+}  // namespace winnow::engine

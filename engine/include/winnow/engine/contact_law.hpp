@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// One contact law for every pair of shapes (LAMMPS GRANULAR's roles: normal, damping,
+// tangential, rolling). Geometry comes from contact_geometry.hpp; this turns a ContactGeometry,
+// the relative velocity at the contact point and the pair's history into a force.
+//
+// Effective properties of a pair (bodies A, B; walls and bars are steel, of infinite radius/mass):
+//   1/E* = (1−ν_A²)/E_A + (1−ν_B²)/E_B,   1/G* = 2(2−ν_A)(1+ν_A)/E_A + 2(2−ν_B)(1+ν_B)/E_B
+//   R* = R_A R_B/(R_A + R_B)  (a segment counts as a sphere of its capsule radius),
+//   m* = m_A m_B/(m_A + m_B)  (for a point on a segment at axis parameter t with node masses
+//        m_0, m_1: 1/m = (1−t)²/m_0 + t²/m_1, the mass an impulse there sees).
+//
+// Normal, Hertz (NormalModel::hertz; Johnson 1985, Di Renzo & Di Maio 2004):
+//   F_n = K δ^{3/2} − γ_n v_n,   K = 4/3 E* √R*,   S_n = 2 E* √(R* δ),   γ_n = c_n √(m* S_n)
+// The damping ∝ δ^{1/4} (Tsuji et al. 1992; Antypov & Elliott 2011) makes the restitution
+// independent of the impact speed: the scaled equation u'' = −u^{3/2} − c_n √(3/2) u^{1/4} u'
+// has no velocity in it. c_n(e) is found once per material pair by solving that equation
+// (hertz_damping_coefficient), so the restitution is exactly the requested e, not the
+// approximation 2√(5/6)·ln e/√(ln²e + π²) of LIGGGHTS.
+// Normal, linear (NormalModel::linear):
+//   F_n = k_n δ − γ_n v_n,   γ_n = 2 ζ √(m* k_n),   ζ = −ln e / √(π² + ln² e)   (exact for e).
+// v_n = (v_A − v_B)·n is positive when separating. F_n is not clipped at zero (the restitution
+// formulas above assume that), but the Coulomb cap uses max(F_n, 0).
+//
+// Tangential, Mindlin with history (Mindlin 1949; "no-slip" form of Di Renzo & Di Maio):
+//   S_t = 8 G* √(R* δ) (Hertz) or k_t = tangential_stiffness_ratio · k_n (linear),
+//   ξ ← rotate ξ onto the current tangent plane (keeping |ξ|), ξ += v_t dt,
+//   F_t = −S_t ξ − γ_t v_t, γ_t = c_n √(m* S_t) (Hertz) or 2ζ√(m* k_t) (linear),
+//   |F_t| ≤ μ max(F_n, 0): if exceeded, F_t is scaled to the cap and ξ = −(F_t + γ_t v_t)/S_t.
+// ξ lives with the pair (neighbour list entry, or a body's wall/bar slot) and survives
+// neighbour-list rebuilds; it is dropped when the surfaces separate.
+//
+// Rolling resistance (spheres only; an elastic–plastic spring, Iwashita & Oda 1998, Ai et al.
+// 2011 "type C" without its damper): the rolling torque M_r ← M_r − k_r ω_r dt with
+// k_r = 2.25 μ_r² R*² k_n, capped at the constant torque μ_r R* max(F_n, 0) — the constant-torque
+// model once rolling, without its chatter at rest. ω_r is the relative angular velocity in the
+// tangent plane. μ_r = 0 turns it off.
+
+#include "winnow/engine/config.hpp"
+#include "winnow/engine/contact_geometry.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace winnow::engine {
+
+/// Coefficients of one material pair, computed once from ContactSettings.
+struct PairCoefficients {
+  double effective_modulus_pa = 0.0;        ///< E*
+  double effective_shear_modulus_pa = 0.0;  ///< G*
+  double normal_damping = 0.0;              ///< c_n (Hertz) or ζ (linear), dimensionless
+  double friction = 0.0;                    ///< μ
+  double rolling_friction = 0.0;            ///< μ_r
+  double restitution = 1.0;                 ///< e (for reference)
+};
+
+/// The law's settings for all pairs (indexed [a][b] by Material).
+struct ContactLaw {
+  NormalModel model = NormalModel::hertz;
+  double linear_normal_stiffness_n_per_m = 0.0;
+  double tangential_stiffness_ratio = 2.0 / 7.0;
+  std::array<std::array<PairCoefficients, material_count>, material_count> pairs{};
+
+  [[nodiscard]] static ContactLaw from_settings(const ContactSettings& settings);
+  [[nodiscard]] const PairCoefficients& pair(Material a, Material b) const {
+    return pairs[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
+  }
+};
+
+/// c_n such that the damped Hertz contact above rebounds with restitution e ∈ (0, 1].
+[[nodiscard]] double hertz_damping_coefficient(double restitution);
+/// ζ such that the linear spring–dashpot rebounds with restitution e ∈ (0, 1].
+[[nodiscard]] double linear_damping_ratio(double restitution);
+/// Restitution of the scaled Hertz equation for a given c_n (the inverse of the above).
+[[nodiscard]] double hertz_restitution(double damping_coefficient);
+
+/// What the law returns: the force on A (B gets −force) and the normal force (for caps).
+struct ContactForce {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double normal_force = 0.0;  ///< F_n [N] (may be negative at the very end of a damped contact)
+  double normal_stiffness = 0.0;  ///< dF_n/dδ, for the rolling spring
+};
+
+/// Normal + tangential force of one contact. `relative_velocity` = v_A − v_B at the contact
+/// point; `shear` is the pair's tangential history ξ [m], updated in place.
+[[nodiscard]] inline ContactForce contact_force(const ContactLaw& law, const PairCoefficients& pc,
+                                                const ContactGeometry& g, const Eigen::Vector3d& relative_velocity,
+                                                double effective_mass, double effective_radius,
+                                                Eigen::Vector3d& shear, double dt) {
+  const Eigen::Vector3d& n = g.normal;
+  const double vn = relative_velocity.dot(n);
+  const Eigen::Vector3d vt = relative_velocity - vn * n;
+  double fn = 0.0;
+  double kt = 0.0;
+  double gamma_t = 0.0;
+  double kn_tangent = 0.0;
+  if (law.model == NormalModel::hertz) {
+    const double root = std::sqrt(effective_radius * g.overlap);
+    const double sn = 2.0 * pc.effective_modulus_pa * root;
+    const double gamma_n = pc.normal_damping * std::sqrt(effective_mass * sn);
+    fn = (2.0 / 3.0) * sn * g.overlap - gamma_n * vn;  // K δ^{3/2} = (2/3) S_n δ
+    kt = 8.0 * pc.effective_shear_modulus_pa * root;
+    gamma_t = pc.normal_damping * std::sqrt(effective_mass * kt);
+    kn_tangent = sn;
+  } else {
+    const double kn = law.linear_normal_stiffness_n_per_m;
+    fn = kn * g.overlap - 2.0 * pc.normal_damping * std::sqrt(effective_mass * kn) * vn;
+    kt = law.tangential_stiffness_ratio * kn;
+    gamma_t = 2.0 * pc.normal_damping * std::sqrt(effective_mass * kt);
+    kn_tangent = kn;
+  }
+  ContactForce out;
+  out.normal_force = fn;
+  out.normal_stiffness = kn_tangent;
+  out.force = fn * n;
+  if (pc.friction <= 0.0) {
+    shear.setZero();
+    return out;
+  }
+  // Keep ξ in the tangent plane of the current normal, with its length.
+  const double along = shear.dot(n);
+  if (along != 0.0) {
+    const double before2 = shear.squaredNorm();
+    shear -= along * n;
+    const double after2 = shear.squaredNorm();
+    if (after2 > 0.0) shear *= std::sqrt(before2 / after2);
+  }
+  shear += vt * dt;
+  Eigen::Vector3d ft = -kt * shear - gamma_t * vt;
+  const double cap = pc.friction * std::max(fn, 0.0);
+  const double ft2 = ft.squaredNorm();
+  if (ft2 > cap * cap) {
+    if (ft2 > 0.0) {
+      ft *= cap / std::sqrt(ft2);
+      shear = (kt > 0.0) ? Eigen::Vector3d(-(ft + gamma_t * vt) / kt) : Eigen::Vector3d::Zero();
+    }
+  }
+  out.force += ft;
+  return out;
+}
+
+/// Rolling resistance torque on A (B gets −torque); `rolling` is the pair's torque history [N m].
+inline void rolling_torque(const PairCoefficients& pc, const ContactForce& cf, const Eigen::Vector3d& normal,
+                           const Eigen::Vector3d& relative_angular_velocity, double effective_radius,
+                           Eigen::Vector3d& rolling, double dt) {
+  const Eigen::Vector3d wr = relative_angular_velocity - relative_angular_velocity.dot(normal) * normal;
+  rolling -= rolling.dot(normal) * normal;
+  const double kr = 2.25 * pc.rolling_friction * pc.rolling_friction * effective_radius * effective_radius *
+                    cf.normal_stiffness;
+  rolling -= kr * dt * wr;
+  const double cap = pc.rolling_friction * effective_radius * std::max(cf.normal_force, 0.0);
+  const double m2 = rolling.squaredNorm();
+  if (m2 > cap * cap && m2 > 0.0) rolling *= cap / std::sqrt(m2);
+}
+
+}  // namespace winnow::engine

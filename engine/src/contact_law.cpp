@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+#include "winnow/engine/contact_law.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+namespace winnow::engine {
+
+double hertz_restitution(double damping_coefficient) {
+  // Scaled damped Hertz: u'' = −u^{3/2} − c √(3/2) u^{1/4} u', u(0) = 0, u'(0) = 1; e = −u'(end).
+  // RK4 with a fixed scaled step; the contact lasts τ ≈ 3.2, and h = 1e-3 gives e to ~1e-7.
+  const double c = damping_coefficient * std::sqrt(1.5);
+  auto accel = [c](double u, double up) {
+    const double uu = std::max(u, 0.0);
+    return -uu * std::sqrt(uu) - c * std::sqrt(std::sqrt(uu)) * up;
+  };
+  double u = 0.0;
+  double up = 1.0;
+  const double h = 1e-3;
+  for (int i = 0; i < 2'000'000; ++i) {
+    const double k1u = up, k1v = accel(u, up);
+    const double k2u = up + 0.5 * h * k1v, k2v = accel(u + 0.5 * h * k1u, up + 0.5 * h * k1v);
+    const double k3u = up + 0.5 * h * k2v, k3v = accel(u + 0.5 * h * k2u, up + 0.5 * h * k2v);
+    const double k4u = up + h * k3v, k4v = accel(u + h * k3u, up + h * k3v);
+    const double un = u + h / 6.0 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    const double upn = up + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (un <= 0.0 && i > 0) {
+      // Linear interpolation of u' at the crossing.
+      const double f = u / (u - un);
+      return -(up + f * (upn - up));
+    }
+    if (upn >= 0.0 && un < 1e-12 && i > 10) return 0.0;  // overdamped: never comes back
+    u = un;
+    up = upn;
+  }
+  return 0.0;
+}
+
+double hertz_damping_coefficient(double restitution) {
+  if (restitution >= 1.0) return 0.0;
+  // A small cache: every Simulation asks for the same handful of restitutions.
+  static std::mutex cache_mutex;
+  static std::vector<std::pair<double, double>> cache;
+  {
+    const std::lock_guard lock(cache_mutex);
+    for (const auto& [e, c] : cache) {
+      if (e == restitution) return c;
+    }
+  }
+  // e(c) decreases monotonically; bisect.
+  double lo = 0.0;
+  double hi = 1.0;
+  while (hertz_restitution(hi) > restitution && hi < 1e3) hi *= 2.0;
+  for (int i = 0; i < 44; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (hertz_restitution(mid) > restitution) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const double c = 0.5 * (lo + hi);
+  const std::lock_guard lock(cache_mutex);
+  if (cache.size() < 64) cache.emplace_back(restitution, c);
+  return c;
+}
+
+double linear_damping_ratio(double restitution) {
+  if (restitution >= 1.0) return 0.0;
+  const double l = std::log(restitution);
+  return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+}
+
+ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
+  ContactLaw law;
+  law.model = settings.normal_model;
+  law.linear_normal_stiffness_n_per_m = settings.linear_normal_stiffness_n_per_m;
+  law.tangential_stiffness_ratio = settings.tangential_stiffness_ratio;
+  for (std::size_t a = 0; a < material_count; ++a) {
+    for (std::size_t b = a; b < material_count; ++b) {
+      const MaterialProperties& ma = settings.materials[a];
+      const MaterialProperties& mb = settings.materials[b];
+      const PairProperties& pp = settings.pairs[a][b];
+      PairCoefficients pc;
+      pc.effective_modulus_pa = 1.0 / ((1.0 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus_pa +
+                                       (1.0 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus_pa);
+      pc.effective_shear_modulus_pa =
+          1.0 / (2.0 * (2.0 - ma.poisson_ratio) * (1.0 + ma.poisson_ratio) / ma.youngs_modulus_pa +
+                 2.0 * (2.0 - mb.poisson_ratio) * (1.0 + mb.poisson_ratio) / mb.youngs_modulus_pa);
+      pc.normal_damping = settings.normal_model == NormalModel::hertz ? hertz_damping_coefficient(pp.restitution)
+                                                                       : linear_damping_ratio(pp.restitution);
+      pc.friction = pp.friction;
+      pc.rolling_friction = pp.rolling_friction;
+      pc.restitution = pp.restitution;
+      law.pairs[a][b] = pc;
+      law.pairs[b][a] = pc;
+    }
+  }
+  return law;
+}
+
+}  // namespace winnow::engine

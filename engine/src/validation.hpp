@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Checks shared by validate() and Simulation::add_spheres/add_straws (internal to the engine).
+
+#include "winnow/engine/config.hpp"
+
+#include <string>
+#include <vector>
+
+namespace winnow::engine::detail {
+
+/// Text of a number for error messages (%.6g).
+[[nodiscard]] std::string number_text(double value);
+
+void validate_sphere(const SimulationConfig& config, const SphereSpec& sphere, const std::string& prefix,
+                     std::vector<ConfigError>& errors);
+void validate_straw(const SimulationConfig& config, const StrawSpec& straw, const std::string& prefix,
+                    std::vector<ConfigError>& errors);
+
+/// Rest length of one segment: the polyline length / segments (0 for fewer than 2 nodes).
+[[nodiscard]] double straw_rest_length_m(const StrawSpec& straw);
+
+/// The critical step and what sets it (for the error message).
+struct CriticalStep {
+  double dt_s = 0.0;
+  std::string limited_by;
+};
+[[nodiscard]] CriticalStep critical_step_of_sphere(const SimulationConfig& config, const SphereSpec& sphere);
+[[nodiscard]] CriticalStep critical_step_of_straw(const SimulationConfig& config, const StrawSpec& straw);
+
+/// The dt check against a critical step (adds an error to `errors` when dt is too large).
+void check_time_step(const SimulationConfig& config, const CriticalStep& critical, std::vector<ConfigError>& errors);
+
+}  // namespace winnow::engine::detail
