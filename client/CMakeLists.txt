@@ -1,1 +1,17 @@
 # SPDX-License-Identifier: MIT
+# winnow, the client CLI: the IDL and DDS layer, analysis (fits, designs, regression) and the
+# archive reader; nothing of the engine.
+add_library(winnow_client STATIC
+  src/client_bus.cpp
+  src/terminal_plot.cpp
+  src/commands.cpp
+)
+target_include_directories(winnow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(winnow_client PUBLIC winnow::idl winnow::analysis winnow::archive Threads::Threads)
+winnow_target_defaults(winnow_client)
+
+add_executable(winnow_cli src/main.cpp)
+set_target_properties(winnow_cli PROPERTIES OUTPUT_NAME winnow)
+target_link_libraries(winnow_cli PRIVATE winnow_client CLI11::CLI11)
+winnow_target_defaults(winnow_cli)
+install(TARGETS winnow_cli RUNTIME DESTINATION bin)

@@ -2,6 +2,7 @@
 #include "winnow/msg/topics.hpp"
 
 #include <array>
+#include <cstdlib>
 #include <cstring>
 #include <utility>
 
@@ -33,6 +34,25 @@ bool parse_state(std::string_view name, JobState& state) {
     }
   }
   return false;
+}
+
+const std::string& loopback_dds_config() {
+  // Exactly the configuration checked on this platform (shared/reference/dds-hdf5-notes.md).
+  static const std::string xml =
+      R"(<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">)"
+      R"(<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>)"
+      R"(<AllowMulticast>false</AllowMulticast></General>)"
+      R"(<Discovery><ParticipantIndex>auto</ParticipantIndex>)"
+      R"(<MaxAutoParticipantIndex>50</MaxAutoParticipantIndex>)"
+      R"(<Peers><Peer address="127.0.0.1"/></Peers></Discovery>)"
+      R"(</Domain></CycloneDDS>)";
+  return xml;
+}
+
+void use_loopback_unless_configured(const std::string& fallback) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri != nullptr && *uri != '\0') return;
+  setenv("CYCLONEDDS_URI", (fallback.empty() ? loopback_dds_config() : fallback).c_str(), 1);
 }
 
 void assign(char*& field, std::string_view value) {

@@ -240,10 +240,7 @@ Server::Impl::Impl(ServerConfig c)
     : config([&] {
         if (c.server_id.empty()) c.server_id = host_name();
         // The embedded default: loopback only, unless the environment says otherwise.
-        const char* uri = std::getenv("CYCLONEDDS_URI");
-        if (uri == nullptr || *uri == '\0') {
-          setenv("CYCLONEDDS_URI", (c.dds_config.empty() ? loopback_dds_config() : c.dds_config).c_str(), 1);
-        }
+        msg::use_loopback_unless_configured(c.dds_config);
         return std::move(c);
       }()),
       signals(block_handled_signals()),

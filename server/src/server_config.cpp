@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/server/server_config.hpp"
 
+#include "winnow/msg/topics.hpp"
+
 #include <thread>
 
 namespace winnow::server {
@@ -8,18 +10,7 @@ namespace winnow::server {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string& loopback_dds_config() {
-  // Exactly the configuration checked on this platform (see deploy/cyclonedds-loopback.xml).
-  static const std::string xml =
-      R"(<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">)"
-      R"(<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>)"
-      R"(<AllowMulticast>false</AllowMulticast></General>)"
-      R"(<Discovery><ParticipantIndex>auto</ParticipantIndex>)"
-      R"(<MaxAutoParticipantIndex>50</MaxAutoParticipantIndex>)"
-      R"(<Peers><Peer address="127.0.0.1"/></Peers></Discovery>)"
-      R"(</Domain></CycloneDDS>)";
-  return xml;
-}
+const std::string& loopback_dds_config() { return msg::loopback_dds_config(); }
 
 const json& default_config_json() {
   static const json config = to_json(ServerConfig{});

@@ -68,6 +68,12 @@ inline dds::Qos claim_qos() {
   return dds::Qos().reliable().transient_local().keep_last(1).liveliness_automatic(server_lease);
 }
 
+/// The loopback-only Cyclone DDS configuration (127.0.0.1, no multicast; deploy/cyclonedds-loopback.xml).
+[[nodiscard]] const std::string& loopback_dds_config();
+/// Sets CYCLONEDDS_URI to `fallback` (or the loopback configuration when empty) unless the
+/// environment already sets it: with no configuration, server and client meet on loopback only.
+void use_loopback_unless_configured(const std::string& fallback = {});
+
 [[nodiscard]] std::string_view to_string(JobState state);
 /// "queued" → JOB_QUEUED …; false when the name is unknown.
 bool parse_state(std::string_view name, JobState& state);

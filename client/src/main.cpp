@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// winnow: the client CLI of the winnow service (README "Client CLI").
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <iostream>
+
+int main(int argc, char** argv) {
+  using namespace winnow::client;
+  CLI::App app{"winnow — submit, watch and analyse DEM separation experiments on winnowd servers"};
+  app.require_subcommand(1);
+  Options options;
+  if (const char* domain = std::getenv("WINNOW_DOMAIN")) options.domain_id = static_cast<std::uint32_t>(std::atoi(domain));
+  app.add_option("-d,--domain", options.domain_id, "DDS domain id (default $WINNOW_DOMAIN or 0)");
+  app.add_option("-t,--timeout", options.timeout_s, "seconds to wait for a server or an answer")->check(CLI::PositiveNumber);
+
+  SubmitArgs submit_args;
+  auto* submit_cmd = app.add_subcommand("submit", "submit a job; prints its id");
+  submit_cmd->add_option("-f,--file", submit_args.file, "JSON job file: {\"preset\", \"crop\", \"settings\", \"job_id\", \"priority\", \"owner\"}");
+  submit_cmd->add_option("--id", submit_args.job_id, "job id (default: a new UUID)");
+  submit_cmd->add_option("-p,--preset", submit_args.preset, "preset under the job: default or small");
+  submit_cmd->add_option("--crop-set", submit_args.crop_set, "a named crop set the server knows");
+  submit_cmd->add_option("--crop-file", submit_args.crop_file, "publish this crop set file first");
+  submit_cmd->add_option("-s,--set", submit_args.sets, "crop.<field>=<value> or settings.<field>=<value>");
+  submit_cmd->add_option("--priority", submit_args.priority, "higher runs first")->each([&](const std::string&) { submit_args.priority_given = true; });
+  submit_cmd->add_option("--owner", submit_args.owner, "owner (default $USER)");
+  submit_cmd->add_flag("-w,--wait", submit_args.wait, "wait until the job ends; print the fit");
+  submit_cmd->add_flag("--watch", submit_args.watch, "watch the live curve until the job ends");
+  submit_cmd->add_flag("--json", submit_args.json, "with --wait: print the result as JSON");
+
+  std::vector<std::string> status_ids;
+  bool json = false, plain = false, curve = false, wait = false;
+  auto* status_cmd = app.add_subcommand("status", "state of jobs (all known when no id is given)");
+  status_cmd->add_option("job_ids", status_ids, "job ids");
+  status_cmd->add_flag("--json", json, "one JSON object per line");
+
+  auto* list_cmd = app.add_subcommand("list", "servers and every job they report");
+  list_cmd->add_flag("--json", json, "one JSON object per line");
+
+  std::string job_id, reason, format = "csv", archive, output, preset, settings_file, design, response = "t80_raw_s";
+  auto* watch_cmd = app.add_subcommand("watch", "live curve S(t) and progress until the job ends");
+  watch_cmd->add_option("job_id", job_id)->required();
+  watch_cmd->add_flag("--plain", plain, "no redrawing (for logs)");
+
+  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a queued or running job");
+  cancel_cmd->add_option("job_id", job_id)->required();
+  cancel_cmd->add_option("--reason", reason, "why (shown in the status)");
+
+  auto* result_cmd = app.add_subcommand("result", "fit and curve of a finished job");
+  result_cmd->add_option("job_id", job_id)->required();
+  result_cmd->add_flag("--json", json, "as JSON, with the curve");
+  result_cmd->add_flag("--curve", curve, "print the curve as t,S lines");
+  result_cmd->add_flag("-w,--wait", wait, "wait until the job ends");
+
+  auto* export_cmd = app.add_subcommand("export", "write a job's curve as CSV or JSON");
+  export_cmd->add_option("job_id", job_id)->required();
+  export_cmd->add_option("--format", format, "csv or json");
+  export_cmd->add_option("--archive", archive, "read the HDF5 archive (file or archive folder) instead of the bus");
+  export_cmd->add_option("-o,--output", output, "output file (default stdout)");
+
+  std::string crop_file;
+  auto* crop_cmd = app.add_subcommand("crop-set", "publish a named crop set: {\"set_id\", \"preset\", \"crop\": {…}}");
+  crop_cmd->add_option("file", crop_file)->required();
+
+  int parallel = 0;
+  auto* eval_cmd = app.add_subcommand("eval", "JSON lines of crop sets on stdin → one JSON result line each, in order");
+  eval_cmd->add_option("-p,--preset", preset, "preset under every line (default: default)");
+  eval_cmd->add_option("--settings", settings_file, "JSON object of settings for every line");
+  eval_cmd->add_option("--parallel", parallel, "(reserved) jobs in flight; all are submitted at once");
+
+  auto* sweep_cmd = app.add_subcommand("sweep", "expand a design into jobs, run them, write a table");
+  sweep_cmd->add_option("design", design, "design file (README \"Client CLI\")")->required();
+  sweep_cmd->add_option("-o,--output", output, "sweep file for `winnow analyse` (JSON)");
+  sweep_cmd->add_flag("--json", json, "print the table as JSON lines");
+
+  auto* analyse_cmd = app.add_subcommand("analyse", "sensitivity analysis of a finished sweep");
+  analyse_cmd->add_option("sweep", design, "sweep file written by `winnow sweep -o`")->required();
+  analyse_cmd->add_option("-r,--response", response, "t80_raw_s, t80_fit_s, a or b");
+  analyse_cmd->add_flag("--json", json, "as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? exit_code::ok : exit_code::usage;
+  }
+  try {
+    if (submit_cmd->parsed()) return submit(options, submit_args);
+    if (status_cmd->parsed()) return status(options, status_ids, json);
+    if (list_cmd->parsed()) return list(options, json);
+    if (watch_cmd->parsed()) return watch(options, job_id, plain);
+    if (cancel_cmd->parsed()) return cancel(options, job_id, reason);
+    if (result_cmd->parsed()) return result(options, job_id, json, curve, wait);
+    if (export_cmd->parsed()) return export_curve(options, job_id, format, archive, output);
+    if (crop_cmd->parsed()) return put_crop_set(options, crop_file);
+    if (eval_cmd->parsed()) return eval(options, preset, settings_file, parallel);
+    if (sweep_cmd->parsed()) return sweep(options, design, output, json);
+    if (analyse_cmd->parsed()) return analyse(options, design, response, json);
+  } catch (const winnow::dds::Error& e) {
+    std::cerr << "winnow: DDS error: " << e.what()
+              << " (check CYCLONEDDS_URI and the domain id; ids above 232 do not work)\n";
+    return exit_code::bus_error;
+  } catch (const std::exception& e) {
+    std::cerr << "winnow: " << e.what() << "\n";
+    return exit_code::bus_error;
+  }
+  return exit_code::usage;
+}
