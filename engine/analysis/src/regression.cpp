@@ -21,6 +21,9 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // A stepwise move must lower the criterion by more than this (relative) to be taken, so that
 // rounding cannot make the search cycle between equivalent models.
 constexpr double step_tolerance = 1e-9;
+// Best subset enumerates 2^m subsets; above this many candidates it is never used, whatever the
+// options say (2^20 ≈ 1e6 small least-squares fits, about a second).
+constexpr std::size_t best_subset_hard_limit = 20;
 
 struct Criteria {
   double aic, aicc, bic, cp;
@@ -244,6 +247,8 @@ void check_selection_input(const ModelMatrix& mm, const Eigen::VectorXd& y) {
                      std::to_string(mm.term_factors.size()) + " factor lists for " +
                      std::to_string(mm.x.cols()) + " columns; expected equal and at least one");
   if (mm.terms.size() > 64) errors.push_back("candidates: more than 63 terms");
+  if (mm.x.rows() < 2)
+    errors.push_back("candidates: " + std::to_string(mm.x.rows()) + " rows; expected at least 2");
   if (y.size() != mm.x.rows())
     errors.push_back("response: " + std::to_string(y.size()) + " values for " +
                      std::to_string(mm.x.rows()) + " rows; expected equal");
@@ -327,7 +332,7 @@ SelectedModel select_model(const ModelMatrix& candidates, const Eigen::VectorXd&
                                       "residual degree of freedom, or pass sigma2_full)"});
   const std::size_t m = candidates.terms.size() - 1;
   std::size_t evaluated = 0;
-  if (m <= options.best_subset_max_terms) {
+  if (m <= std::min(options.best_subset_max_terms, best_subset_hard_limit)) {
     const auto best = best_subsets(candidates, y, options, s2, evaluated);
     return make_selected(candidates, y, criterion, best[static_cast<std::size_t>(criterion)],
                          "best subset", evaluated, s2);
@@ -359,7 +364,7 @@ SensitivityReport sensitivity_analysis(const Eigen::MatrixXd& coded,
   const bool have_cp = std::isfinite(s2) && s2 > 0.0;
 
   const std::size_t m = mm.terms.size() - 1;
-  if (m <= options.best_subset_max_terms) {
+  if (m <= std::min(options.best_subset_max_terms, best_subset_hard_limit)) {
     std::size_t evaluated = 0;
     const auto best = best_subsets(mm, response, options, s2, evaluated);
     for (const Criterion c : {Criterion::aicc, Criterion::bic, Criterion::cp}) {

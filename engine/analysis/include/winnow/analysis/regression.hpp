@@ -86,7 +86,7 @@ enum class Criterion { aicc, bic, cp };
 struct SelectionOptions {
   bool two_factor_interactions = true;
   bool heredity = true;                   ///< strong heredity, see the top of this header
-  std::size_t best_subset_max_terms = 15;  ///< above this many candidates, stepwise
+  std::size_t best_subset_max_terms = 15;  ///< above this many candidates, stepwise (max 20)
 };
 
 struct SelectedModel {
