@@ -172,3 +172,21 @@ TEST(CurveFit, BadInputIsRejectedWithItsName) {
   EXPECT_NE(message([&] { (void)wa::fit_curve(t_neg, s); }).find("t_s[0]"), std::string::npos);
   EXPECT_THROW((void)wa::crossing_time(t, s2, 0.5), std::invalid_argument);
 }
+
+// A curve with no separation at all has nothing to fit: the fit says so instead of inventing
+// parameters, and reports no times.
+TEST(CurveFit, FlatZeroCurveIsReportedAsNotConverged) {
+  std::vector<double> t, s;
+  for (int i = 0; i < 100; ++i) {
+    t.push_back(0.1 * i);
+    s.push_back(0.0);
+  }
+  for (const auto model : {wa::CurveModel::weibull, wa::CurveModel::logistic}) {
+    const wa::CurveFit fit = wa::fit_curve(t, s, model);
+    EXPECT_FALSE(fit.converged);
+    EXPECT_FALSE(fit.message.empty());
+    EXPECT_FALSE(fit.t50_fit_s.has_value());
+    EXPECT_FALSE(fit.t80_fit_s.has_value());
+    EXPECT_FALSE(fit.t80_raw_s.has_value());
+  }
+}
