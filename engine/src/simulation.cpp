@@ -1329,6 +1329,16 @@ void Simulation::set_node_fixed(std::size_t node, bool fixed) {
 
 void Simulation::set_sphere_external_force(std::size_t sphere, const Vec3& force_n) { m_state->s_ext.at(sphere) = force_n; }
 
+void Simulation::set_sphere_velocity(std::size_t sphere, const Vec3& velocity_m_per_s,
+                                     const Vec3& angular_velocity_rad_per_s) {
+  m_state->sv.at(sphere) = velocity_m_per_s;
+  m_state->sw.at(sphere) = angular_velocity_rad_per_s;
+}
+
+void Simulation::set_node_velocity(std::size_t node, const Vec3& velocity_m_per_s) {
+  if (!m_state->n_fixed.at(node)) m_state->nv[node] = velocity_m_per_s;
+}
+
 void Simulation::clamp_straw_end(std::size_t straw, bool last_end) {
   State& s = *m_state;
   StrawModel& m = s.straws.at(straw);

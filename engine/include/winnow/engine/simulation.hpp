@@ -107,6 +107,9 @@ class Simulation {
   void set_node_fixed(std::size_t node, bool fixed);
   /// The same for spheres (index in storage order).
   void set_sphere_external_force(std::size_t sphere, const Vec3& force_n);
+  /// Sets a body's velocity (box frame) between steps, e.g. to reverse a trajectory.
+  void set_sphere_velocity(std::size_t sphere, const Vec3& velocity_m_per_s, const Vec3& angular_velocity_rad_per_s);
+  void set_node_velocity(std::size_t node, const Vec3& velocity_m_per_s);
   /// Clamps one end of a straw (node 0, or the last node with last_end): the end node is fixed
   /// and a wall joint of stiffness 2 k_b (a half-segment joint, straw.hpp) holds the end segment
   /// to its current direction, as a built-in beam end. Cantilever tests and holders.

@@ -1,0 +1,24 @@
+# SPDX-License-Identifier: MIT
+# Unit physics of the engine (STYLE §9, label "unit"): contacts, integrator, search, straw, box.
+set(_winnow_engine_tests
+  contact_test
+  friction_test
+  energy_test
+  neighbour_test
+  straw_test
+  grating_test
+  determinism_test
+  config_test
+  bending_test_test
+)
+foreach(_t IN LISTS _winnow_engine_tests)
+  add_executable(engine_${_t} ${_t}.cpp)
+  target_link_libraries(engine_${_t} PRIVATE winnow::engine winnow::experiment GTest::gtest_main)
+  winnow_target_defaults(engine_${_t})
+  gtest_discover_tests(engine_${_t} PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# The engine is pure computation: no logging, HDF5, DDS or stream I/O includes (STYLE §2).
+add_test(NAME engine_purity
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_purity.cmake)
+set_tests_properties(engine_purity PROPERTIES LABELS "unit")

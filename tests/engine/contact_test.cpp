@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: MIT
+// Restitution of head-on collisions and of bounces on a grating bar (DESIGN §6), and the
+// contact geometry functions.
+#include "scenes.hpp"
+#include "winnow/engine/contact_geometry.hpp"
+#include "winnow/engine/contact_law.hpp"
+
+#include <gtest/gtest.h>
+
+namespace winnow::engine {
+namespace {
+
+using test::empty_box;
+using test::set_all_pairs;
+using test::sphere;
+
+struct RestitutionCase {
+  NormalModel model;
+  double restitution;
+  double speed;
+};
+
+// Two equal spheres approach at ±speed/2 along x; e = separation speed / approach speed.
+double head_on_restitution(const RestitutionCase& rc) {
+  SimulationConfig c = empty_box();
+  c.contact.normal_model = rc.model;
+  set_all_pairs(c, 0.0, rc.restitution);
+  c.spheres = {sphere({0.0475, 0.05, 0.05}, {0.5 * rc.speed, 0, 0}), sphere({0.0525, 0.05, 0.05}, {-0.5 * rc.speed, 0, 0})};
+  Simulation sim(c);
+  for (int i = 0; i < 200000; ++i) {
+    sim.step(c.integration.dt_s);
+    const auto x = sim.sphere_positions();
+    const auto v = sim.sphere_velocities();
+    const double gap = std::abs(x[1].x() - x[0].x()) - 0.004;
+    const bool separating = (x[1].x() - x[0].x()) * (v[1].x() - v[0].x()) > 0.0;
+    if (i > 10 && gap > 1e-5 && separating) return std::abs(v[1].x() - v[0].x()) / rc.speed;
+  }
+  return -1.0;
+}
+
+class HeadOn : public ::testing::TestWithParam<RestitutionCase> {};
+
+TEST_P(HeadOn, RestitutionWithinTwoPercent) {
+  const RestitutionCase rc = GetParam();
+  const double e = head_on_restitution(rc);
+  // 2 % (DESIGN §6); the damping is solved exactly for e, the residue is the time step's.
+  EXPECT_NEAR(e, rc.restitution, 0.02 * rc.restitution) << "speed " << rc.speed;
+}
+
+INSTANTIATE_TEST_SUITE_P(HertzAndLinear, HeadOn,
+                         ::testing::Values(RestitutionCase{NormalModel::hertz, 0.5, 0.1},
+                                           RestitutionCase{NormalModel::hertz, 0.5, 1.0},
+                                           RestitutionCase{NormalModel::hertz, 0.5, 3.0},
+                                           RestitutionCase{NormalModel::hertz, 0.9, 1.0},
+                                           RestitutionCase{NormalModel::hertz, 0.2, 1.0},
+                                           RestitutionCase{NormalModel::linear, 0.5, 0.1},
+                                           RestitutionCase{NormalModel::linear, 0.5, 1.0},
+                                           RestitutionCase{NormalModel::linear, 0.5, 3.0},
+                                           RestitutionCase{NormalModel::linear, 0.2, 1.0}));
+
+// A sphere falls (no gravity, initial speed) onto the top face of one grating bar.
+double bar_bounce_restitution(NormalModel model, double restitution, double speed) {
+  SimulationConfig c = empty_box(0.1);
+  c.box.grating.enabled = true;
+  c.contact.normal_model = model;
+  set_all_pairs(c, 0.0, restitution);
+  const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
+  // Above the bar along y at x = 3 p, in the middle between two bars along x.
+  c.spheres = {sphere({3 * pitch, 3.5 * pitch, 0.0025}, {0, 0, -speed})};
+  Simulation sim(c);
+  bool touched = false;
+  for (int i = 0; i < 200000; ++i) {
+    sim.step(c.integration.dt_s);
+    const double z = sim.sphere_positions()[0].z();
+    if (z < 0.002) touched = true;
+    if (touched && z > 0.00201 && sim.sphere_velocities()[0].z() > 0.0) return sim.sphere_velocities()[0].z() / speed;
+  }
+  return -1.0;
+}
+
+TEST(BarBounce, RestitutionWithinTwoPercentHertz) {
+  for (double e : {0.3, 0.6, 0.9}) {
+    // 2 % (DESIGN §6): the bar's top face is a plane of steel for the law.
+    EXPECT_NEAR(bar_bounce_restitution(NormalModel::hertz, e, 1.0), e, 0.02 * e);
+  }
+}
+
+TEST(BarBounce, RestitutionWithinTwoPercentLinear) {
+  for (double e : {0.3, 0.6, 0.9}) {
+    EXPECT_NEAR(bar_bounce_restitution(NormalModel::linear, e, 1.0), e, 0.02 * e);  // 2 %, as above
+  }
+}
+
+TEST(ContactLaw, HertzDampingGivesRequestedRestitution) {
+  for (double e : {0.1, 0.3, 0.5, 0.7, 0.95}) {
+    // The scaled equation is integrated with RK4 at h = 1e-3: 1e-5 is far above its error.
+    EXPECT_NEAR(hertz_restitution(hertz_damping_coefficient(e)), e, 1e-5);
+  }
+  EXPECT_EQ(hertz_damping_coefficient(1.0), 0.0);
+}
+
+TEST(ContactGeometry, SphereSphereOverlapAndNormal) {
+  auto g = sphere_sphere_contact({0.003, 0, 0}, 0.002, {0, 0, 0}, 0.002);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->overlap, 0.001, 1e-15);  // exact arithmetic on these values
+  EXPECT_NEAR(g->normal.x(), 1.0, 1e-15);
+  EXPECT_NEAR(g->point.x(), 0.0015, 1e-15);
+  EXPECT_FALSE(sphere_sphere_contact({0.0041, 0, 0}, 0.002, {0, 0, 0}, 0.002));
+}
+
+TEST(ContactGeometry, SegmentSegmentCrossingAndParallel) {
+  // Crossing at right angles, 3 mm apart, radii 2 mm: overlap 1 mm at the middle of both.
+  auto g = segment_segment_contact({-0.01, 0, 0.003}, {0.01, 0, 0.003}, 0.002, {0, -0.01, 0}, {0, 0.01, 0}, 0.002);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->overlap, 0.001, 1e-12);
+  EXPECT_NEAR(g->t_a, 0.5, 1e-12);
+  EXPECT_NEAR(g->t_b, 0.5, 1e-12);
+  EXPECT_NEAR(g->normal.z(), 1.0, 1e-12);
+  // Parallel and offset by half a length: the contact sits in the middle of the overlap.
+  auto p = segment_segment_contact({0, 0, 0.003}, {0.02, 0, 0.003}, 0.002, {0.01, 0, 0}, {0.03, 0, 0}, 0.002);
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->t_a, 0.75, 1e-12);
+  EXPECT_NEAR(p->t_b, 0.25, 1e-12);
+}
+
+TEST(ContactGeometry, SegmentOnBarTouchesItsTopMiddle) {
+  const Bar bar{1, 0.015, 0.0, 0.003};  // along y at x = 15 mm
+  // A straw lying across the bar along x, 1.8 mm above its top (radius 2 mm): overlap 0.2 mm.
+  auto g = segment_bar_contact({0.005, 0.02, 0.0018}, {0.025, 0.02, 0.0018}, 0.002, bar);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->overlap, 0.0002, 1e-12);
+  EXPECT_NEAR(g->normal.z(), 1.0, 1e-12);
+  EXPECT_NEAR(g->point.x(), 0.015, 1e-9);  // middle of the top face, no spurious lever arm
+  // The same straw beside the bar, at bar height: pushed sideways.
+  auto s = segment_bar_contact({0.0175, 0.0, -0.0015}, {0.0175, 0.04, -0.0015}, 0.002, bar);
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->normal.x(), 1.0, 1e-12);
+  EXPECT_NEAR(s->overlap, 0.001, 1e-12);
+}
+
+TEST(ContactGeometry, SphereOnBarEdge) {
+  const Bar bar{0, 0.0, 0.0, 0.003};  // along x at y = 0: section |y| ≤ 1.5 mm, −3 mm ≤ z ≤ 0
+  // Centre diagonally off the edge (y = 1.5 mm, z = 0) by 1 mm in each of y and z.
+  auto g = sphere_bar_contact({0.01, 0.0025, 0.001}, 0.002, bar);
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->overlap, 0.002 - std::sqrt(2.0) * 0.001, 1e-12);
+  EXPECT_NEAR(g->normal.y(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(g->normal.z(), std::sqrt(0.5), 1e-12);
+}
+
+}  // namespace
+}  // namespace winnow::engine
