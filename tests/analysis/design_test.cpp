@@ -29,8 +29,7 @@ void expect_orthogonal_with_mean(const Eigen::MatrixXd& x) {
   const Eigen::MatrixXd g = m.transpose() * m;
   const Eigen::MatrixXd expected =
       static_cast<double>(x.rows()) * Eigen::MatrixXd::Identity(g.rows(), g.cols());
-  EXPECT_TRUE(g.isApprox(expected, 0.0) || (g - expected).cwiseAbs().maxCoeff() == 0.0)
-      << "XᵀX =\n" << g;
+  EXPECT_EQ((g - expected).cwiseAbs().maxCoeff(), 0.0) << "XᵀX =\n" << g;  // exact: sums of ±1
 }
 
 std::string error_text(const wa::Design& d) {
