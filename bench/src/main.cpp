@@ -251,9 +251,9 @@ int main(int argc, char** argv) {
               load_average().c_str(), total_s);
   std::printf("per core = Σ(bodies in box × steps) / wall / threads; bodies = spheres + straw nodes, "
               "elements = spheres + straw segments\n\n");
-  std::printf("%-3s %-34s %3s %7s %7s %6s %8s %8s %11s %11s %10s %9s %9s %8s %8s %8s  %s\n", "wl", "case", "thr", "bodies",
+  std::printf("%-3s %-34s %3s %7s %7s %6s %8s %8s %11s %11s %10s %9s %9s %8s %8s %8s %7s  %s\n", "wl", "case", "thr", "bodies",
               "elems", "steps", "wall_s", "cpu_s", "body/s/core", "elem/s/core", "body/cpu_s", "mean_z_m", "dz_ligg",
-              "mem_B/b", "rss_B/b", "drss_B/b", "load");
+              "mem_B/b", "rss_B/b", "drss_B/b", "pairs/b", "load");
   nlohmann::json json_cases = nlohmann::json::array();
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
@@ -267,12 +267,12 @@ int main(int argc, char** argv) {
     const double bodies = static_cast<double>(r.bodies());
     char dz[32] = "-";
     if (cmp) std::snprintf(dz, sizeof dz, "%+.5f", cmp->mean_dz_m);
-    std::printf("(%c) %-34s %3d %7llu %7llu %6llu %8.2f %8.2f %11s %11s %10s %9.5f %9s %8.0f %8.0f %8.0f  %s\n", r.workload,
+    std::printf("(%c) %-34s %3d %7llu %7llu %6llu %8.2f %8.2f %11s %11s %10s %9.5f %9s %8.0f %8.0f %8.0f %7.2f  %s\n", r.workload,
                 r.label, r.threads, static_cast<unsigned long long>(r.bodies()), static_cast<unsigned long long>(r.elements()),
                 static_cast<unsigned long long>(r.steps), r.wall_s, r.cpu_s, si(r.body_steps_per_s_per_core()).c_str(),
                 si(r.element_steps_per_s_per_core()).c_str(), si(r.body_steps_per_cpu_s()).c_str(), r.mean_z_m, dz,
                 r.memory_bytes / bodies, r.peak_rss_bytes / bodies, (r.peak_rss_bytes - r.base_rss_bytes) / bodies,
-                loads[i].c_str());
+                static_cast<double>(r.list_pairs) / bodies, loads[i].c_str());
     nlohmann::json j = {{"workload", std::string(1, r.workload)},
                         {"case", r.label},
                         {"threads", r.threads},
@@ -293,6 +293,7 @@ int main(int argc, char** argv) {
                         {"mean_z_m", r.mean_z_m},
                         {"samples", r.samples},
                         {"passed", r.passed},
+                        {"list_pairs_per_body", static_cast<double>(r.list_pairs) / bodies},
                         {"memory_bytes_per_body", r.memory_bytes / bodies},
                         {"peak_rss_bytes_per_body", r.peak_rss_bytes / bodies},
                         {"rss_growth_bytes_per_body", (r.peak_rss_bytes - r.base_rss_bytes) / bodies},
@@ -312,7 +313,7 @@ int main(int argc, char** argv) {
   for (const auto& r : results) {
     if (!r.ok || r.workload != 'a') continue;
     if (auto cmp = compare_with_liggghts(o, r, trace_path(o, r.spheres, r.threads))) {
-      std::printf("  N=%-6llu thr=%d: winnow %.5f m, LIGGGHTS %.5f m over %d common samples: mean dz %+.2f mm, max |dz| %.2f mm %s\n",
+      std::printf("  N=%-6llu thr=%d: winnow %.5f m, LIGGGHTS %.5f m over %d common samples: mean dz %+.3f mm, max |dz| %.3f mm %s\n",
                   static_cast<unsigned long long>(r.spheres), r.threads, r.mean_z_m, cmp->liggghts_mean_z_m, cmp->common,
                   1e3 * cmp->mean_dz_m, 1e3 * cmp->max_abs_dz_m,
                   std::abs(cmp->mean_dz_m) <= 1e-3 ? "(within 1 mm)" : "(MISSES 1 mm)");

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "measure.hpp"
 
+#include "winnow/engine/simulation.hpp"
+
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -86,6 +88,11 @@ double peak_rss_bytes() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) * 1024.0;  // Linux reports KiB
+}
+
+std::uint64_t list_pairs(const engine::Simulation& sim) {
+  const auto pairs = sim.neighbour_pairs(false);
+  return pairs.sphere_sphere.size() + pairs.sphere_segment.size() + pairs.segment_segment.size();
 }
 
 std::vector<CaseResult> run_case(const std::function<std::vector<CaseResult>()>& work, bool isolated,

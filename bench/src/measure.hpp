@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+namespace winnow::engine {
+class Simulation;
+}
+
 namespace winnow::bench {
 
 /// One timed case. Plain data (it crosses a pipe from the child process that ran it).
@@ -32,6 +36,7 @@ struct CaseResult {
   double memory_bytes = 0.0;    ///< Simulation::memory_bytes() at the end
   double peak_rss_bytes = 0.0;  ///< getrusage maximum resident set of the case's process
   double base_rss_bytes = 0.0;  ///< resident set before the scene was built
+  std::uint64_t list_pairs = 0; ///< candidate pairs in the neighbour lists at the end (all kinds)
   std::uint64_t passed = 0;     ///< bodies that fell through the grating during the timed period
   std::uint64_t max_ke_milli_j = 0;
   int ok = 0;
@@ -54,6 +59,9 @@ struct CaseResult {
 [[nodiscard]] double current_rss_bytes();
 /// Peak resident set size in bytes (getrusage).
 [[nodiscard]] double peak_rss_bytes();
+
+/// Candidate pairs in the simulation's neighbour lists (sphere–sphere + sphere–segment + segment–segment).
+[[nodiscard]] std::uint64_t list_pairs(const engine::Simulation& sim);
 
 /// Runs `work` in a forked child (isolated = true) or in this process, and returns its results.
 /// A child that throws or dies gives one result with ok = 0 and the reason.

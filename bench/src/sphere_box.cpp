@@ -178,6 +178,7 @@ std::vector<CaseResult> run_sphere_box(const SphereBoxCase& c) {
   r.mean_z_m = z_sum / r.samples;
   r.passed = counter.passed;
   r.memory_bytes = static_cast<double>(sim.memory_bytes());
+  r.list_pairs = list_pairs(sim);
   r.peak_rss_bytes = peak_rss_bytes();
   r.ok = 1;
   return {r};

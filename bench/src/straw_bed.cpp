@@ -105,6 +105,7 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
   count_bodies(sim, b);
   time_steps(sim, period_steps, c.sample_every, counter, b);
   b.memory_bytes = static_cast<double>(sim.memory_bytes());
+  b.list_pairs = list_pairs(sim);
   b.peak_rss_bytes = peak_rss_bytes();
   b.ok = 1;
   if (!c.mixture) return {b};
@@ -127,6 +128,7 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
   count_bodies(sim, m);
   time_steps(sim, period_steps, c.sample_every, counter, m);
   m.memory_bytes = static_cast<double>(sim.memory_bytes());
+  m.list_pairs = list_pairs(sim);
   m.peak_rss_bytes = peak_rss_bytes();
   m.ok = 1;
   return {b, m};
