@@ -1,0 +1,31 @@
+# SPDX-License-Identifier: MIT
+# The service tier (label "service"): real winnowd and winnow processes over loopback DDS. Each
+# test has its own domain id (101…), so `ctest -j2` is safe.
+add_executable(service_probe service_probe.cpp)
+target_link_libraries(service_probe PRIVATE winnow::idl hdf5::hdf5)
+winnow_target_defaults(service_probe)
+
+set(_service_tests
+  roundtrip:101
+  cancel:102
+  isolation:103
+  kill_restart:105
+  client_killed:106
+  bad_input:107
+  eval:108
+  sigterm:109
+  load:110
+  sweep:111
+  crop_set:112
+)
+foreach(entry ${_service_tests})
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 name)
+  list(GET parts 1 domain)
+  add_test(NAME service_${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh)
+  set_tests_properties(service_${name} PROPERTIES
+    LABELS "service"
+    TIMEOUT 300
+    ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+endforeach()

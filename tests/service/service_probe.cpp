@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: MIT
+// Test helper of the service tier:
+//   service_probe archive-json FILE          the archive read with the HDF5 C API → JSON (fit + curve)
+//   service_probe burst DOMAIN COUNT GOOD    COUNT requests (GOOD of them valid, tiny) straight onto
+//                                            the bus, malformed ones included; waits for every answer
+//                                            and prints a JSON summary; exit 0 when each bad one was
+//                                            rejected with a reason and each good one is done
+#include "winnow/dds/domain_participant.hpp"
+#include "winnow/dds/wait_set.hpp"
+#include "winnow/msg/json_mapping.hpp"
+#include "winnow/msg/topics.hpp"
+
+#include <hdf5.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+using nlohmann::json;
+
+namespace {
+
+double double_attribute(hid_t object, const char* name) {
+  double value = std::nan("");
+  if (H5Aexists(object, name) > 0) {
+    const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
+    H5Aread(a, H5T_NATIVE_DOUBLE, &value);
+    H5Aclose(a);
+  }
+  return value;
+}
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+int archive_json(const std::string& path) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) {
+    std::cerr << "cannot open " << path << "\n";
+    return 1;
+  }
+  const hid_t root = H5Gopen(file, "/job", H5P_DEFAULT);
+  char name[512] = {};
+  H5Lget_name_by_idx(root, ".", H5_INDEX_NAME, H5_ITER_INC, 0, name, sizeof name, H5P_DEFAULT);
+  hsize_t count = 0;
+  H5Gget_num_objs(root, &count);
+  const std::string job = name;
+  const hid_t curve = H5Dopen(file, ("/job/" + job + "/curve").c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(curve);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  std::vector<double> data(dims[0] * dims[1]);
+  if (!data.empty()) H5Dread(curve, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  std::vector<double> t, s;
+  for (hsize_t i = 0; i < dims[0]; ++i) {
+    t.push_back(data[2 * i]);
+    s.push_back(data[2 * i + 1]);
+  }
+  const hid_t fit = H5Gopen(file, ("/job/" + job + "/fit").c_str(), H5P_DEFAULT);
+  json out{{"job_id", job},
+           {"jobs_in_file", count},
+           {"fit",
+            {{"a", number_or_null(double_attribute(fit, "a"))},
+             {"b", number_or_null(double_attribute(fit, "b"))},
+             {"r2", number_or_null(double_attribute(fit, "r2"))},
+             {"rmse", number_or_null(double_attribute(fit, "rmse"))},
+             {"t80_fit_s", number_or_null(double_attribute(fit, "t80_fit"))},
+             {"t80_raw_s", number_or_null(double_attribute(fit, "t80_raw"))}}},
+           {"curve", {{"t_s", t}, {"fraction", s}}}};
+  H5Gclose(fit);
+  H5Sclose(space);
+  H5Dclose(curve);
+  H5Gclose(root);
+  H5Fclose(file);
+  std::cout << out.dump() << "\n";
+  return 0;
+}
+
+// Tiny and valid (a fraction of a second of engine time each).
+json good_document() {
+  return json::parse(R"({"preset": "small",
+    "crop": {"grain_youngs_modulus_pa": 2e6, "straw_youngs_modulus_pa": 2e6, "steel_youngs_modulus_pa": 2e6,
+             "straw_tensile_modulus_pa": 1e7, "straw_bending_modulus_pa": 5e8},
+    "settings": {"settle_s": 0.01, "agitation_s": 0.01, "duration_s": 0.03,
+                 "straw_area_density_kg_per_m2": 0.2, "grain_area_density_kg_per_m2": 0.1}})");
+}
+
+int burst(std::uint32_t domain, int count, int good) {
+  winnow::msg::use_loopback_unless_configured();
+  winnow::dds::DomainParticipant participant(domain);
+  winnow::dds::Topic<winnow::msg::JobRequest> request_topic(participant, winnow::msg::request_qos());
+  winnow::dds::Topic<winnow::msg::JobStatus> status_topic(participant, winnow::msg::status_qos());
+  winnow::dds::DataReader<winnow::msg::JobStatus> statuses(participant, status_topic, winnow::msg::status_qos());
+  winnow::dds::DataWriter<winnow::msg::JobRequest> writer(participant, request_topic, winnow::msg::request_qos());
+  winnow::dds::WaitSet waitset(participant);
+  winnow::dds::ReadCondition ready(statuses);
+  waitset.attach(ready.handle(), 1);
+  const auto start = std::chrono::steady_clock::now();
+  while (writer.matched_readers() == 0) {
+    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
+      std::cerr << "no server\n";
+      return 3;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::string big(10 * 1024 * 1024, 'x');
+  std::map<std::string, std::string> expected;  // id → "done" or "rejected"
+  std::map<std::string, std::string> kind_of;
+  int bad_index = 0;
+  const int every = good > 0 ? std::max(1, count / good) : count + 1;
+  int goods = 0;
+  for (int i = 0; i < count; ++i) {
+    winnow::dds::Sample<winnow::msg::JobRequest> r;
+    std::vector<winnow::msg::FieldProblem> problems;
+    json doc = good_document();
+    std::string id = "burst-" + std::to_string(i);
+    std::string kind = "good";
+    std::string owner = "probe";
+    std::string crop_set;
+    if (i % every == 0 && goods < good) {
+      ++goods;
+    } else {
+      switch (bad_index++ % 8) {
+        case 0: kind = "negative straw length"; doc["crop"]["straw_length_m"] = -0.1; break;
+        case 1: kind = "zero segments"; doc["crop"]["straw_segments"] = 0; break;
+        case 2: kind = "absurd duration"; doc["settings"]["duration_s"] = 1e9; break;
+        case 3: kind = "unknown crop set"; crop_set = "no-such-set"; break;
+        case 4: kind = "unknown preset"; doc["preset"] = "huge"; break;
+        case 5: kind = "bad enum"; doc["settings"]["lateral"] = "sideways"; break;
+        case 6: kind = "absurd box"; doc["settings"]["box_length_x_m"] = 1e4; doc["settings"]["box_length_y_m"] = 1e4; break;
+        case 7: kind = "10 MB owner"; owner = big; break;
+      }
+    }
+    winnow::msg::from_json(doc, *r, problems);
+    winnow::msg::assign(r->job_id, id);
+    winnow::msg::assign(r->owner, owner);
+    winnow::msg::assign(r->crop_set_id, crop_set);
+    if (r->preset == nullptr) winnow::msg::assign(r->preset, "");
+    writer.write(*r);
+    expected[id] = kind == "good" ? "done" : "rejected";
+    kind_of[id] = kind;
+  }
+  // Two more: an empty id (rejected under the empty key) and a 10 MB id (dropped: no status).
+  {
+    winnow::dds::Sample<winnow::msg::JobRequest> r;
+    std::vector<winnow::msg::FieldProblem> problems;
+    winnow::msg::from_json(good_document(), *r, problems);
+    winnow::msg::assign(r->job_id, "");
+    winnow::msg::assign(r->owner, "");
+    winnow::msg::assign(r->crop_set_id, "");
+    writer.write(*r);
+    expected[""] = "rejected";
+    kind_of[""] = "empty id";
+    winnow::msg::assign(r->job_id, big);
+    writer.write(*r);
+  }
+  const double submit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::map<std::string, json> seen;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  auto settled = [&] {
+    for (const auto& [id, state] : expected) {
+      auto it = seen.find(id);
+      if (it == seen.end() || (*it).second["state"] != state) return false;
+    }
+    return true;
+  };
+  while (!settled() && std::chrono::steady_clock::now() < deadline) {
+    (void)waitset.wait(std::chrono::milliseconds(200));
+    statuses.take([&](const winnow::msg::JobStatus& s, const dds_sample_info_t& info) {
+      if (info.valid_data) seen[std::string(winnow::msg::text(s.job_id))] = winnow::msg::to_json(s);
+    });
+  }
+  int ok = 0, wrong = 0, missing = 0, rejected_without_reason = 0;
+  std::map<std::string, std::string> sample_reasons;
+  for (const auto& [id, state] : expected) {
+    auto it = seen.find(id);
+    if (it == seen.end()) {
+      ++missing;
+      continue;
+    }
+    const json& s = it->second;
+    if (s["state"] != state) {
+      ++wrong;
+      std::cerr << "job '" << id << "' (" << kind_of[id] << "): " << s.dump().substr(0, 300) << "\n";
+      continue;
+    }
+    if (state == "rejected" && s["reason"].get<std::string>().empty()) ++rejected_without_reason;
+    if (state == "rejected") sample_reasons[kind_of[id]] = s["reason"].get<std::string>().substr(0, 160);
+    ++ok;
+  }
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  json summary{{"requests", count + 2}, {"good", goods}, {"as_expected", ok}, {"wrong", wrong}, {"missing", missing},
+               {"rejected_without_reason", rejected_without_reason}, {"submit_s", submit_s}, {"total_s", total_s},
+               {"reasons", sample_reasons}};
+  std::cout << summary.dump(1) << "\n";
+  return (wrong == 0 && missing == 0 && rejected_without_reason == 0) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 2 && args[0] == "archive-json") return archive_json(args[1]);
+  if (args.size() == 4 && args[0] == "burst") {
+    return burst(static_cast<std::uint32_t>(std::stoul(args[1])), std::stoi(args[2]), std::stoi(args[3]));
+  }
+  std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD\n";
+  return 2;
+}

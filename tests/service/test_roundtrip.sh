@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# submit → watch → result → archive read back with the HDF5 API equal to the result on the bus;
+# a late-joining status sees the last state; export from the bus and from the archive agree.
+source "$(dirname "$0")/common.sh"
+start_server s1 --workers 1
+id=$(client --timeout 20 submit --file "$tiny")
+[[ -n $id ]] || fail "no job id printed"
+client watch "$id" --plain >"$work/watch.txt" || fail "watch exited $?"
+grep -q "t_0.8" "$work/watch.txt" || fail "watch did not end with the fit"
+grep -q '\*' "$work/watch.txt" || fail "watch drew no curve"
+client result "$id" --json >"$work/result.json" || fail "result exited $?"
+archive=$(jq -r .archive_path "$work/result.json")
+[[ -f $archive ]] || fail "archive $archive missing"
+"$PROBE" archive-json "$archive" >"$work/archive.json"
+python3 - "$work/result.json" "$work/archive.json" <<'PY' || fail "archive differs from the bus result"
+import json, sys, math
+bus = json.load(open(sys.argv[1])); h5 = json.load(open(sys.argv[2]))
+assert h5["job_id"] == bus["job_id"] and h5["jobs_in_file"] == 1
+assert bus["curve"]["t_s"] == h5["curve"]["t_s"], "t differs"
+assert bus["curve"]["fraction"] == h5["curve"]["fraction"], "S differs"
+assert len(bus["curve"]["t_s"]) > 10, "curve too short"
+for k in ("a", "b", "r2", "rmse", "t80_fit_s", "t80_raw_s"):
+    x, y = bus["fit"][k], h5["fit"][k]
+    assert (x is None and y is None) or x == y, (k, x, y)
+print("bus == archive:", len(bus["curve"]["t_s"]), "points, a =", bus["fit"]["a"], "b =", bus["fit"]["b"])
+PY
+# late-joining status (a new process, after the fact)
+state=$(client status "$id" --json | jq -r .state)
+[[ $state == done ]] || fail "late status: $state"
+client list | grep -q "server s1" || fail "list shows no server"
+client export "$id" --format csv -o "$work/bus.csv"
+client export "$id" --format csv --archive "$work/s1" -o "$work/h5.csv"
+cmp -s "$work/bus.csv" "$work/h5.csv" || fail "export from bus and archive differ"
+h5dump -H "$archive" >/dev/null || fail "h5dump cannot read the archive"
+note "roundtrip ok: $id"
