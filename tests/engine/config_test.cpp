@@ -1,2 +1,130 @@
 // SPDX-License-Identifier: MIT
+// validate(): every bad field is named, with its value and the allowed range; nothing clamped.
+#include "scenes.hpp"
+
 #include <gtest/gtest.h>
+
+namespace winnow::engine {
+namespace {
+
+SimulationConfig good() {
+  SimulationConfig c;
+  c.spheres.push_back(test::sphere({0.1, 0.1, 0.05}));
+  c.straws.push_back(test::straight_straw({0.05, 0.2, 0.05}, Vec3(1, 0, 0), 0.15, 8));
+  c.integration.dt_s = 5e-6;
+  return c;
+}
+
+// The one error validate() reports for `c`, which must name `field`.
+void expect_error(const SimulationConfig& c, const std::string& field) {
+  const auto errors = validate(c);
+  ASSERT_FALSE(errors.empty()) << "expected an error on " << field;
+  bool found = false;
+  for (const ConfigError& e : errors) {
+    if (e.field == field) {
+      found = true;
+      EXPECT_FALSE(e.value.empty());
+      EXPECT_FALSE(e.expected.empty());
+    }
+  }
+  EXPECT_TRUE(found) << field << " not named; first error: " << errors.front().message();
+  EXPECT_THROW(Simulation{c}, InvalidConfig);
+}
+
+TEST(Config, DefaultsWithBodiesAreValid) {
+  EXPECT_TRUE(validate(good()).empty()) << validate(good()).front().message();
+  EXPECT_NO_THROW(Simulation{good()});
+}
+
+TEST(Config, NegativeAndZeroValuesAreNamed) {
+  SimulationConfig c = good();
+  c.spheres[0].radius_m = -0.001;
+  expect_error(c, "spheres[0].radius_m");
+  c = good();
+  c.spheres[0].mass_kg = 0.0;
+  expect_error(c, "spheres[0].mass_kg");
+  c = good();
+  c.box.grating.aperture_m = 0.0;
+  expect_error(c, "box.grating.aperture_m");
+  c = good();
+  c.integration.dt_s = 0.0;
+  expect_error(c, "integration.dt_s");
+  c = good();
+  c.straws[0].properties.bending_modulus_pa = -1.0;
+  expect_error(c, "straws[0].properties.bending_modulus_pa");
+  c = good();
+  c.contact.pairs[0][1].restitution = 0.0;
+  c.contact.pairs[1][0].restitution = 0.0;
+  expect_error(c, "contact.pairs[0][1].restitution");
+  c = good();
+  c.integration.threads = 0;
+  expect_error(c, "integration.threads");
+}
+
+TEST(Config, WallThickerThanStrawRadiusIsRejected) {
+  SimulationConfig c = good();
+  c.straws[0].properties.wall_m = 0.003;  // R = 2 mm
+  expect_error(c, "straws[0].properties.wall_m");
+  EXPECT_NE(validate(c).front().expected.find("outer_radius_m"), std::string::npos);
+}
+
+TEST(Config, MissingBodyDataIsRejected) {
+  SimulationConfig c = good();
+  c.straws[0].nodes.resize(1);  // a straw needs two nodes
+  expect_error(c, "straws[0].nodes");
+  c = good();
+  c.straws[0].velocities.resize(3);  // none or one per node
+  expect_error(c, "straws[0].velocities");
+}
+
+TEST(Config, TooLargeTimeStepNamesTheLargestStableStep) {
+  SimulationConfig c = good();
+  const double limit = c.integration.dt_safety_factor * critical_time_step_s(c);
+  c.integration.dt_s = 1.5 * limit;
+  expect_error(c, "integration.dt_s");
+  const std::string expected = validate(c).front().expected;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", limit);
+  EXPECT_NE(expected.find(text), std::string::npos) << expected;
+  c.integration.dt_s = 0.99 * limit;
+  EXPECT_TRUE(validate(c).empty());
+}
+
+TEST(Config, BoxSmallerThanAStrawIsRejected) {
+  SimulationConfig c = good();
+  c.box.length_x_m = 0.1;
+  c.box.length_y_m = 0.1;
+  c.box.height_m = 0.1;  // space diagonal 0.17 m
+  c.spheres.clear();
+  c.straws[0] = test::straight_straw({0.01, 0.01, 0.01}, Vec3(1, 1, 1).normalized(), 0.25, 8);
+  expect_error(c, "box.length_x_m");
+}
+
+TEST(Config, BodiesOutsideTheBoxAndTorsionAreRejected) {
+  SimulationConfig c = good();
+  c.spheres[0].position.x() = 0.5;
+  expect_error(c, "spheres[0].position.x");
+  c = good();
+  c.straws[0].properties.shear_modulus_pa = 1e9;  // torsion is not modelled
+  expect_error(c, "straws[0].properties.shear_modulus_pa");
+  c = good();
+  c.contact.pairs[0][2].friction = 0.3;  // asymmetric pair table
+  expect_error(c, "contact.pairs[2][0].friction");
+}
+
+TEST(Config, AddedBodiesAreValidatedToo) {
+  Simulation sim(good());
+  SphereSpec bad = test::sphere({0.1, 0.1, 0.1});
+  bad.radius_m = -1.0;
+  const std::vector<SphereSpec> spheres{bad};
+  EXPECT_THROW(sim.add_spheres(spheres), InvalidConfig);
+  EXPECT_EQ(sim.sphere_count(), 1u);
+  const std::vector<SphereSpec> ok{test::sphere({0.2, 0.1, 0.1})};
+  const auto ids = sim.add_spheres(ok);
+  ASSERT_EQ(ids.size(), 1u);
+  EXPECT_EQ(ids[0], 1u);
+  EXPECT_EQ(sim.sphere_count(), 2u);
+}
+
+}  // namespace
+}  // namespace winnow::engine
