@@ -4,7 +4,7 @@
 # strings, in a burst of 1000 requests: each bad one rejected with a reason, the good ones done,
 # the server stays up and its memory stays bounded.
 source "$(dirname "$0")/common.sh"
-start_server s1 --workers 2 --log-level warn
+LOG_LEVEL=warn start_server s1 --workers 2
 client --timeout 20 list >/dev/null || fail "server not up"
 rss0=$(rss_kb "$server_pid")
 "$PROBE" burst "$domain" 1000 20 >"$work/burst.json" || { cat "$work/burst.json"; fail "burst: not every request answered as expected"; }
