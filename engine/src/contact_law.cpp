@@ -95,6 +95,8 @@ ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
       pc.friction = pp.friction;
       pc.rolling_friction = pp.rolling_friction;
       pc.restitution = pp.restitution;
+      pc.sqrt_two_e = std::sqrt(2.0 * pc.effective_modulus_pa);
+      pc.sqrt_eight_g = std::sqrt(8.0 * pc.effective_shear_modulus_pa);
       law.pairs[a][b] = pc;
       law.pairs[b][a] = pc;
     }

@@ -25,16 +25,19 @@ std::string join_errors(const std::vector<ConfigError>& errors) {
   return out;
 }
 
-/// Tangential (and rolling) history of one contact with a wall or bar, kept in the body.
+/// Tangential history of one contact with a wall or bar, kept in the body. A body has a few
+/// slots; a contact that finds none free (more simultaneous wall/bar contacts than slots) acts
+/// without history for that step. Rolling histories of spheres sit in a parallel array that
+/// exists only when some pair has rolling resistance.
 struct ObstacleSlot {
   ObstacleKey key = no_obstacle;
   Vec3 shear = Vec3::Zero();
-  Vec3 rolling = Vec3::Zero();
 };
-constexpr int sphere_slot_count = 4;
+constexpr int sphere_slot_count = 3;
 constexpr int segment_slot_count = 6;
 using SphereSlots = std::array<ObstacleSlot, sphere_slot_count>;
 using SegmentSlots = std::array<ObstacleSlot, segment_slot_count>;
+using SphereSlotRolling = std::array<Vec3, sphere_slot_count>;
 
 struct ObstacleContact {
   ContactGeometry geometry;
@@ -44,11 +47,13 @@ struct ObstacleContact {
 constexpr int max_obstacle_contacts = 16;
 using ObstacleContacts = std::array<ObstacleContact, max_obstacle_contacts>;
 
-/// Force (on the first body) and torques of one sphere–sphere pair.
+/// Force and torque on the first sphere of a sphere–sphere pair. The second gets −force and the
+/// torque lever_ratio · (torque_i − M_r) − M_r (same lever direction, its own lever length
+/// a_j = lever_ratio · a_i; M_r the rolling torque, 0 without rolling resistance).
 struct SpherePairForce {
   Vec3 force;
   Vec3 torque_i;
-  Vec3 torque_j;
+  double lever_ratio;
 };
 /// Force and torque on the sphere of a sphere–segment pair, and the segment's axis parameter.
 struct SphereSegmentForce {
@@ -88,22 +93,26 @@ int drop_duplicate_bar_contacts(ObstacleContacts& c, int n) {
   return kept;
 }
 
+// Index of the slot holding `key` (claiming a free one, history zeroed), or −1 if none is free.
+// A newly claimed slot is reported through `fresh`.
 template <std::size_t N>
-ObstacleSlot* claim_slot(std::array<ObstacleSlot, N>& slots, ObstacleKey key, unsigned& used) {
+int claim_slot(std::array<ObstacleSlot, N>& slots, ObstacleKey key, unsigned& used, bool& fresh) {
+  fresh = false;
   for (std::size_t i = 0; i < N; ++i) {
     if (slots[i].key == key) {
       used |= 1u << i;
-      return &slots[i];
+      return static_cast<int>(i);
     }
   }
   for (std::size_t i = 0; i < N; ++i) {
     if (slots[i].key == no_obstacle && !(used & (1u << i))) {
-      slots[i] = ObstacleSlot{key, Vec3::Zero(), Vec3::Zero()};
+      slots[i] = ObstacleSlot{key, Vec3::Zero()};
       used |= 1u << i;
-      return &slots[i];
+      fresh = true;
+      return static_cast<int>(i);
     }
   }
-  return nullptr;
+  return -1;
 }
 
 template <std::size_t N>
@@ -145,6 +154,8 @@ struct Simulation::State {
   std::vector<std::uint32_t> s_id;
   std::vector<Material> s_material;
   std::vector<SphereSlots> s_slots;
+  std::vector<SphereSlotRolling> s_slot_rolling;  // only with rolling resistance
+  bool rolling = false;                           // some pair has rolling resistance
   std::vector<std::uint32_t> s_cell;  // scratch for the reorder
 
   // Straws and their nodes (contiguous per straw) and segments.
@@ -271,6 +282,7 @@ struct Simulation::State {
     s_id.push_back(next_sphere_id++);
     s_material.push_back(s.material);
     s_slots.emplace_back();
+    if (rolling) s_slot_rolling.push_back({Vec3::Zero(), Vec3::Zero(), Vec3::Zero()});
   }
 
   void add_straw(const StrawSpec& s) {
@@ -409,6 +421,7 @@ struct Simulation::State {
     permute(s_id);
     permute(s_material);
     permute(s_slots);
+    if (rolling) permute(s_slot_rolling);
     // After the sort, storage index i is the i-th item of the grid: rebin as identity.
     for (std::size_t i = 0; i < n; ++i) s_cell[i] = sphere_grid.cell_of(sx[i]);
     sphere_grid.bin_cells(s_cell.data(), n);
@@ -531,7 +544,7 @@ struct Simulation::State {
     for (std::size_t r = 0; r < list_sphere_id.size(); ++r) old_row_of_id[list_sphere_id[r]] = static_cast<std::int32_t>(r);
     const std::size_t np = new_j.size();
     new_shear.assign(np, Vec3::Zero());
-    new_rolling.assign(np, Vec3::Zero());
+    if (rolling) new_rolling.assign(np, Vec3::Zero());
     new_active.assign(np, 0);
     const bool have_old = !ss_start.empty() && ss_start.size() == list_sphere_id.size() + 1;
     if (have_old) {
@@ -548,7 +561,7 @@ struct Simulation::State {
                 // The stored history belongs to the old (owner, other) orientation.
                 const double sign = (oa == static_cast<std::int32_t>(owner)) ? 1.0 : -1.0;
                 new_shear[p] = sign * ss_shear[q];
-                new_rolling[p] = sign * ss_rolling[q];
+                if (rolling) new_rolling[p] = sign * ss_rolling[q];
                 new_active[p] = 1;
               }
               break;
@@ -672,6 +685,7 @@ struct Simulation::State {
 
 #pragma omp parallel num_threads(threads)
     {
+      ObstacleContacts oc;  // per thread, reused for every body
       // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
 #pragma omp for schedule(static)
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
@@ -694,7 +708,7 @@ struct Simulation::State {
             if (ss_active[p]) {
               ss_active[p] = 0;
               ss_shear[p].setZero();
-              ss_rolling[p].setZero();
+              if (rolling) ss_rolling[p].setZero();
             }
             continue;
           }
@@ -712,15 +726,13 @@ struct Simulation::State {
           const PairCoefficients& pc = lw.pair(mat_i, s_material[j]);
           const ContactForce cf = contact_force(lw, pc, geo, vrel, m_eff, r_eff, ss_shear[p], history_dt);
           // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
-          const Vec3 nxf = geo.normal.cross(cf.force);
           SpherePairForce& out = ss_force[p];
           out.force = cf.force;
-          out.torque_i = -ai * nxf;
-          out.torque_j = -aj * nxf;
-          if (pc.rolling_friction > 0.0) {
+          out.torque_i = -ai * geo.normal.cross(cf.force);
+          out.lever_ratio = aj / ai;
+          if (rolling && pc.rolling_friction > 0.0) {
             rolling_torque(pc, cf, geo.normal, wi - sw[j], r_eff, ss_rolling[p], history_dt);
             out.torque_i += ss_rolling[p];
-            out.torque_j -= ss_rolling[p];
           }
         }
       }
@@ -802,24 +814,27 @@ struct Simulation::State {
         const double mi = s_mass[i];
         Vec3 f = mi * g + s_ext[i] - (drag * mi) * sv[i];
         Vec3 tq = Vec3::Zero();
-        ObstacleContacts oc;
         const int noc = sphere_obstacles(sx[i], s_radius[i], oc);
         unsigned used = 0;
         SphereSlots& slots = s_slots[i];
         for (int c = 0; c < noc; ++c) {
           const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
-          ObstacleSlot* slot = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used);
-          ObstacleSlot scratch;
-          ObstacleSlot& h = slot ? *slot : scratch;
+          bool fresh = false;
+          const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
+          Vec3 scratch_shear = Vec3::Zero();
+          Vec3 scratch_rolling = Vec3::Zero();
+          Vec3& shear = k >= 0 ? slots[static_cast<std::size_t>(k)].shear : scratch_shear;
           const Vec3 lever = geo.point - sx[i];
           const Vec3 vrel = sv[i] + sw[i].cross(lever);
           const PairCoefficients& pc = lw.pair(s_material[i], Material::steel);
-          const ContactForce cf = contact_force(lw, pc, geo, vrel, mi, s_radius[i], h.shear, history_dt);
+          const ContactForce cf = contact_force(lw, pc, geo, vrel, mi, s_radius[i], shear, history_dt);
           f += cf.force;
           tq += lever.cross(cf.force);
-          if (pc.rolling_friction > 0.0) {
-            rolling_torque(pc, cf, geo.normal, sw[i], s_radius[i], h.rolling, history_dt);
-            tq += h.rolling;
+          if (rolling && pc.rolling_friction > 0.0) {
+            Vec3& m_r = k >= 0 ? s_slot_rolling[i][static_cast<std::size_t>(k)] : scratch_rolling;
+            if (fresh) m_r.setZero();
+            rolling_torque(pc, cf, geo.normal, sw[i], s_radius[i], m_r, history_dt);
+            tq += m_r;
           }
         }
         release_unused_slots(slots, used);
@@ -832,8 +847,13 @@ struct Simulation::State {
         for (std::uint32_t k = ss_rev_start[i]; k < ss_rev_start[i + 1]; ++k) {
           const std::uint32_t p = ss_rev[k];
           if (ss_active[p]) {
-            f -= ss_force[p].force;
-            tq += ss_force[p].torque_j;
+            const SpherePairForce& pf = ss_force[p];
+            f -= pf.force;
+            if (rolling) {
+              tq += pf.lever_ratio * (pf.torque_i - ss_rolling[p]) - ss_rolling[p];
+            } else {
+              tq += pf.lever_ratio * pf.torque_i;
+            }
           }
         }
         if (ns > 0) {
@@ -856,16 +876,16 @@ struct Simulation::State {
           const std::uint32_t a = seg_node[seg];
           Vec3 fa = Vec3::Zero();
           Vec3 fb = Vec3::Zero();
-          ObstacleContacts oc;
           const int noc = segment_obstacles(seg, oc);
           unsigned used = 0;
           SegmentSlots& slots = seg_slots[seg];
           const double R = straws[seg_straw[seg]].radius_m;
           for (int c = 0; c < noc; ++c) {
             const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
-            ObstacleSlot* slot = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used);
+            bool fresh = false;
+            const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
             ObstacleSlot scratch;
-            ObstacleSlot& h = slot ? *slot : scratch;
+            ObstacleSlot& h = k >= 0 ? slots[static_cast<std::size_t>(k)] : scratch;
             const double t = geo.t_a;
             const Vec3 vrel = (1.0 - t) * nv[a] + t * nv[a + 1];
             const PairCoefficients& pc = lw.pair(Material::straw, Material::steel);
@@ -996,6 +1016,7 @@ struct Simulation::State {
         s_id[kept] = s_id[i];
         s_material[kept] = s_material[i];
         s_slots[kept] = s_slots[i];
+        if (rolling) s_slot_rolling[kept] = s_slot_rolling[i];
       }
       ++kept;
     }
@@ -1004,6 +1025,7 @@ struct Simulation::State {
       shrink(sx), shrink(sv), shrink(sw), shrink(sf), shrink(st), shrink(s_ext), shrink(s_build);
       shrink(s_radius), shrink(s_mass), shrink(s_inv_mass), shrink(s_inv_inertia), shrink(s_id);
       shrink(s_material), shrink(s_slots);
+      if (rolling) shrink(s_slot_rolling);
       need_rebuild = true;
     }
     // Straws: every node below −pass_depth.
@@ -1139,7 +1161,7 @@ struct Simulation::State {
     std::size_t b = 0;
     b += bytes_of(sx) + bytes_of(sv) + bytes_of(sw) + bytes_of(sf) + bytes_of(st) + bytes_of(s_ext) + bytes_of(s_build);
     b += bytes_of(s_radius) + bytes_of(s_mass) + bytes_of(s_inv_mass) + bytes_of(s_inv_inertia) + bytes_of(s_id);
-    b += bytes_of(s_material) + bytes_of(s_slots) + bytes_of(s_cell);
+    b += bytes_of(s_material) + bytes_of(s_slots) + bytes_of(s_slot_rolling) + bytes_of(s_cell);
     b += bytes_of(straws) + bytes_of(straw_id) + bytes_of(straw_mass);
     b += bytes_of(nx) + bytes_of(nv) + bytes_of(nf) + bytes_of(n_ext) + bytes_of(n_build) + bytes_of(n_mass);
     b += bytes_of(n_inv_mass) + bytes_of(n_fixed);
@@ -1166,6 +1188,9 @@ Simulation::Simulation(SimulationConfig config) : m_state(std::make_unique<State
   State& s = *m_state;
   s.config = std::move(config);
   s.law = ContactLaw::from_settings(s.config.contact);
+  for (const auto& row : s.config.contact.pairs) {
+    for (const PairProperties& p : row) s.rolling = s.rolling || p.rolling_friction > 0.0;
+  }
   s.box = Box(s.config.box);
   s.dt = s.config.integration.dt_s;
   s.threads = s.config.integration.threads;

@@ -53,6 +53,8 @@ struct PairCoefficients {
   double friction = 0.0;                    ///< μ
   double rolling_friction = 0.0;            ///< μ_r
   double restitution = 1.0;                 ///< e (for reference)
+  double sqrt_two_e = 0.0;                  ///< √(2 E*), so that γ_n = c_n √(2E*) √(m* √(R*δ))
+  double sqrt_eight_g = 0.0;                ///< √(8 G*)
 };
 
 /// The law's settings for all pairs (indexed [a][b] by Material).
@@ -84,7 +86,7 @@ struct ContactForce {
 
 /// Normal + tangential force of one contact. `relative_velocity` = v_A − v_B at the contact
 /// point; `shear` is the pair's tangential history ξ [m], updated in place.
-[[nodiscard]] inline ContactForce contact_force(const ContactLaw& law, const PairCoefficients& pc,
+[[nodiscard]] [[gnu::always_inline]] inline ContactForce contact_force(const ContactLaw& law, const PairCoefficients& pc,
                                                 const ContactGeometry& g, const Eigen::Vector3d& relative_velocity,
                                                 double effective_mass, double effective_radius,
                                                 Eigen::Vector3d& shear, double dt) {
@@ -98,10 +100,12 @@ struct ContactForce {
   if (law.model == NormalModel::hertz) {
     const double root = std::sqrt(effective_radius * g.overlap);
     const double sn = 2.0 * pc.effective_modulus_pa * root;
-    const double gamma_n = pc.normal_damping * std::sqrt(effective_mass * sn);
+    // √(m* S_n) and √(m* S_t) share √(m* √(R*δ)): one square root for both dampers.
+    const double mass_root = pc.normal_damping * std::sqrt(effective_mass * root);
+    const double gamma_n = mass_root * pc.sqrt_two_e;
     fn = (2.0 / 3.0) * sn * g.overlap - gamma_n * vn;  // K δ^{3/2} = (2/3) S_n δ
     kt = 8.0 * pc.effective_shear_modulus_pa * root;
-    gamma_t = pc.normal_damping * std::sqrt(effective_mass * kt);
+    gamma_t = mass_root * pc.sqrt_eight_g;
     kn_tangent = sn;
   } else {
     const double kn = law.linear_normal_stiffness_n_per_m;
