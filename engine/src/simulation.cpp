@@ -687,7 +687,7 @@ struct Simulation::State {
     {
       ObstacleContacts oc;  // per thread, reused for every body
       // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const std::uint32_t p_end = ss_start[i + 1];
@@ -715,21 +715,25 @@ struct Simulation::State {
           ss_active[p] = 1;
           const double dist = std::sqrt(dist2);
           ContactGeometry geo;
-          geo.normal = d / dist;
+          geo.normal = d * (1.0 / dist);
           geo.overlap = sum - dist;
           const double ai = ri - 0.5 * geo.overlap;
           const double aj = rj - 0.5 * geo.overlap;
           const Vec3 vrel = vi - sv[j] - (ai * wi + aj * sw[j]).cross(geo.normal);
           const double mj = s_mass[j];
-          const double m_eff = mi * mj / (mi + mj);
-          const double r_eff = ri * rj / sum;
+          // m*, R* and a_j/a_i from one division.
+          const double msum = mi + mj;
+          const double inv = 1.0 / (msum * sum * ai);
+          const double m_eff = mi * mj * sum * ai * inv;
+          const double r_eff = ri * rj * msum * ai * inv;
+          const double lever_ratio = aj * msum * sum * inv;
           const PairCoefficients& pc = lw.pair(mat_i, s_material[j]);
           const ContactForce cf = contact_force(lw, pc, geo, vrel, m_eff, r_eff, ss_shear[p], history_dt);
           // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
           SpherePairForce& out = ss_force[p];
           out.force = cf.force;
           out.torque_i = -ai * geo.normal.cross(cf.force);
-          out.lever_ratio = aj / ai;
+          out.lever_ratio = lever_ratio;
           if (rolling && pc.rolling_friction > 0.0) {
             rolling_torque(pc, cf, geo.normal, wi - sw[j], r_eff, ss_rolling[p], history_dt);
             out.torque_i += ss_rolling[p];
@@ -739,7 +743,7 @@ struct Simulation::State {
 
       // 2. sphere–segment pairs, by sphere rows.
       if (ns > 0) {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
           const auto i = static_cast<std::size_t>(ii);
           for (std::uint32_t p = sg_start[i]; p < sg_start[i + 1]; ++p) {
@@ -775,7 +779,7 @@ struct Simulation::State {
 
         // 3. segment–segment pairs.
         const auto nq = static_cast<std::ptrdiff_t>(gg_a.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
         for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
           const auto p = static_cast<std::size_t>(pp);
           const std::uint32_t sa = gg_a[p], sb = gg_b[p];
@@ -807,8 +811,11 @@ struct Simulation::State {
         }
       }
 
+      // Stages 1–3 fill disjoint buffers (nowait); the gathers below read all of them.
+#pragma omp barrier
       // 4. spheres: body forces, walls and bars, and the gather of their pairs in list order.
-#pragma omp for schedule(static)
+      //    (nowait: stages 5–6 touch only straw data.)
+#pragma omp for schedule(static) nowait
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double mi = s_mass[i];
