@@ -223,6 +223,17 @@ void validate_straw(const SimulationConfig& c, const StrawSpec& s, const std::st
 
 }  // namespace detail
 
+namespace {
+std::string join_errors(const std::vector<ConfigError>& errors) {
+  std::string out = "invalid simulation config:";
+  for (const ConfigError& e : errors) out += "\n  " + e.message();
+  return out;
+}
+}  // namespace
+
+InvalidConfig::InvalidConfig(std::vector<ConfigError> errors)
+    : m_errors(std::move(errors)), m_what(join_errors(m_errors)) {}
+
 using detail::add_error;
 using detail::number_text;
 

@@ -19,12 +19,6 @@ namespace winnow::engine {
 
 namespace {
 
-std::string join_errors(const std::vector<ConfigError>& errors) {
-  std::string out = "invalid simulation config:";
-  for (const ConfigError& e : errors) out += "\n  " + e.message();
-  return out;
-}
-
 /// Tangential history of one contact with a wall or bar, kept in the body. A body has a few
 /// slots; a contact that finds none free (more simultaneous wall/bar contacts than slots) acts
 /// without history for that step. Rolling histories of spheres sit in a parallel array that
@@ -127,9 +121,6 @@ std::uint64_t segment_key(std::uint32_t straw_id, std::uint32_t local) {
 }
 
 }  // namespace
-
-InvalidConfig::InvalidConfig(std::vector<ConfigError> errors)
-    : m_errors(std::move(errors)), m_what(join_errors(m_errors)) {}
 
 struct Simulation::State {
   SimulationConfig config;

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -142,6 +143,19 @@ struct ConfigError {
   std::string value;     ///< the offending value as text
   std::string expected;  ///< e.g. "> 0 and ≤ outer_radius_m (0.002)"
   [[nodiscard]] std::string message() const { return field + " = " + value + ": expected " + expected; }
+};
+
+/// Thrown by Simulation's constructor (and add_spheres/add_straws, run_experiment) when
+/// validate() finds problems; what() lists every error's message().
+class InvalidConfig : public std::exception {
+ public:
+  explicit InvalidConfig(std::vector<ConfigError> errors);
+  [[nodiscard]] const char* what() const noexcept override { return m_what.c_str(); }
+  [[nodiscard]] const std::vector<ConfigError>& errors() const { return m_errors; }
+
+ private:
+  std::vector<ConfigError> m_errors;
+  std::string m_what;
 };
 
 /// Checks every field; returns all problems (empty = valid). Includes the time-step check:

@@ -36,18 +36,6 @@
 
 namespace winnow::engine {
 
-/// Thrown by Simulation's constructor when validate() finds problems.
-class InvalidConfig : public std::exception {
- public:
-  explicit InvalidConfig(std::vector<ConfigError> errors);
-  [[nodiscard]] const char* what() const noexcept override { return m_what.c_str(); }
-  [[nodiscard]] const std::vector<ConfigError>& errors() const { return m_errors; }
-
- private:
-  std::vector<ConfigError> m_errors;
-  std::string m_what;
-};
-
 class Simulation {
  public:
   /// Validates the config (throws InvalidConfig) and sets up the bodies.
