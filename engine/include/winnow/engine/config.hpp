@@ -94,19 +94,21 @@ struct StrawProperties {
   double unit_mass_kg_per_m = 4.0e-4;        ///< ML
   double tensile_modulus_pa = 1.0e8;         ///< E_e, softened (only bounds dt)
   double bending_modulus_pa = 5.0e9;         ///< E_b
-  double shear_modulus_pa = 0.0;             ///< G for torsion (0 = no torsion springs)
+  double shear_modulus_pa = 0.0;             ///< G for torsion; must be 0: the node chain has no twist (straw.hpp), validate() rejects > 0
   double damping_ratio = 0.2;                ///< viscous damping of every internal spring
 };
 
 /// One straw: its node positions (segments = nodes − 1, all of equal rest length, taken from the
-/// initial positions) and its node velocities (empty = at rest).
+/// initial positions: l = polyline length / segments, each within 1 %; the rest shape is
+/// straight) and its node velocities (empty = at rest; box frame).
 struct StrawSpec {
   std::vector<Vec3> nodes;
   std::vector<Vec3> velocities;
   StrawProperties properties{};
 };
 
-/// One sphere (a grain kernel).
+/// One sphere (a grain kernel). Position and velocities are in the box frame (box.hpp): a sphere
+/// at rest in the world while the box moves has velocity (0, 0, −v_box(t)).
 struct SphereSpec {
   Vec3 position = Vec3::Zero();
   Vec3 velocity = Vec3::Zero();
@@ -162,9 +164,13 @@ class InvalidConfig : public std::exception {
 /// dt_s above the stable limit gives an error whose `expected` names the largest stable value.
 [[nodiscard]] std::vector<ConfigError> validate(const SimulationConfig& config);
 
-/// The largest stable time step of this configuration (before the safety factor), from the
-/// stiffest contact (Hertz at the largest expected impact speed, or the linear k_n) and the
-/// stiffest straw spring (axial, bending) on the lightest node.
+/// The largest stable time step of this configuration (before the safety factor), the smallest of:
+///   spheres, Hertz: the Rayleigh time π r √(ρ/G) / (0.1631 ν + 0.8766) (ρ from mass and radius);
+///   spheres and straw end nodes, linear: √(m / k_n);
+///   straw end nodes, Hertz: 2/ω at the deepest overlap of an impact on steel at the reference
+///     speed v = 2π f A + √(2 |g| H) + 0.5 m/s (box speed plus a fall through the box height);
+///   straw springs: 2/ω_max (√(1+ζ²) − ζ) with ω_max = max(2√(k_e/m), 4√(k_b/m)/l) (straw.hpp).
+/// +infinity for a configuration without bodies.
 [[nodiscard]] double critical_time_step_s(const SimulationConfig& config);
 
 }  // namespace winnow::engine

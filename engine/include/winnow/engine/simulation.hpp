@@ -21,6 +21,11 @@
 // of the neighbour list; the list build, body removal and reordering are serial. So 1 and 2
 // threads give identical trajectories (tested).
 //
+// Threads: integration.threads OpenMP threads per simulation (num_threads clauses, no global
+// setting). The step has a handful of parallel loops and barriers; on a machine with fewer free
+// cores than threads, set OMP_WAIT_POLICY=passive in the process that runs the engine, or
+// spinning barriers will waste the oversubscribed cores.
+//
 // Storage: spheres are reordered by grid cell at every neighbour-list rebuild (for locality);
 // ids (sphere_ids(), Snapshot, PassedBody) are stable. Straw nodes keep their order (a straw's
 // nodes are contiguous; straw_first_node()).
