@@ -674,60 +674,84 @@ struct Simulation::State {
     const ContactLaw& lw = law;
     const double drag = background_damping;
 
+    const Vec3* const q_x = sx.data();
+    const Vec3* const q_v = sv.data();
+    const Vec3* const q_w = sw.data();
+    const double* const q_radius = s_radius.data();
+    const double* const q_mass = s_mass.data();
+    const Material* const q_material = s_material.data();
+    const std::uint32_t* const q_start = ss_start.data();
+    const std::uint32_t* const q_j = ss_j.data();
+    std::uint8_t* const q_active = ss_active.data();
+    Vec3* const q_shear = ss_shear.data();
+    Vec3* const q_rolling = ss_rolling.data();
+    SpherePairForce* const q_force = ss_force.data();
+    const std::uint32_t* const q_rev_start = ss_rev_start.data();
+    const std::uint32_t* const q_rev = ss_rev.data();
+    const bool per = periodic;
+    const bool roll = rolling;
+    const double lx = length_x;
+    const double ly = length_y;
+
 #pragma omp parallel num_threads(threads)
     {
       ObstacleContacts oc;  // per thread, reused for every body
       // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
+      //    Raw pointers in locals: the compiler need not reload them after every store.
 #pragma omp for schedule(static) nowait
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        const std::uint32_t p_end = ss_start[i + 1];
-        if (ss_start[i] == p_end) continue;
-        const Vec3 xi = sx[i];
-        const Vec3 vi = sv[i];
-        const Vec3 wi = sw[i];
-        const double ri = s_radius[i];
-        const double mi = s_mass[i];
-        const auto mat_i = s_material[i];
-        for (std::uint32_t p = ss_start[i]; p < p_end; ++p) {
-          const std::uint32_t j = ss_j[p];
-          const Vec3 d = minimum_image(xi - sx[j]);
-          const double rj = s_radius[j];
+        const std::uint32_t p_end = q_start[i + 1];
+        if (q_start[i] == p_end) continue;
+        const Vec3 xi = q_x[i];
+        const Vec3 vi = q_v[i];
+        const Vec3 wi = q_w[i];
+        const double ri = q_radius[i];
+        const double mi = q_mass[i];
+        const auto mat_i = q_material[i];
+        for (std::uint32_t p = q_start[i]; p < p_end; ++p) {
+          const std::uint32_t j = q_j[p];
+          Vec3 d = xi - q_x[j];
+          if (per) {
+            d.x() -= lx * std::nearbyint(d.x() / lx);
+            d.y() -= ly * std::nearbyint(d.y() / ly);
+          }
+          const double rj = q_radius[j];
           const double sum = ri + rj;
           const double dist2 = d.squaredNorm();
           if (dist2 >= sum * sum) {
-            if (ss_active[p]) {
-              ss_active[p] = 0;
-              ss_shear[p].setZero();
-              if (rolling) ss_rolling[p].setZero();
+            if (q_active[p]) {
+              q_active[p] = 0;
+              q_shear[p].setZero();
+              if (roll) q_rolling[p].setZero();
             }
             continue;
           }
-          ss_active[p] = 1;
+          q_active[p] = 1;
           const double dist = std::sqrt(dist2);
           ContactGeometry geo;
           geo.normal = d * (1.0 / dist);
           geo.overlap = sum - dist;
           const double ai = ri - 0.5 * geo.overlap;
           const double aj = rj - 0.5 * geo.overlap;
-          const Vec3 vrel = vi - sv[j] - (ai * wi + aj * sw[j]).cross(geo.normal);
-          const double mj = s_mass[j];
+          const Vec3 vrel = vi - q_v[j] - (ai * wi + aj * q_w[j]).cross(geo.normal);
+          const double mj = q_mass[j];
           // m*, R* and a_j/a_i from one division.
           const double msum = mi + mj;
           const double inv = 1.0 / (msum * sum * ai);
           const double m_eff = mi * mj * sum * ai * inv;
           const double r_eff = ri * rj * msum * ai * inv;
           const double lever_ratio = aj * msum * sum * inv;
-          const PairCoefficients& pc = lw.pair(mat_i, s_material[j]);
-          const ContactForce cf = contact_force(lw, pc, geo, vrel, m_eff, r_eff, ss_shear[p], history_dt);
+          const PairCoefficients& pc = lw.pair(mat_i, q_material[j]);
+          const ContactForce cf = contact_force(lw, pc, geo, vrel, m_eff, r_eff, q_shear[p], history_dt);
           // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
-          SpherePairForce& out = ss_force[p];
+          SpherePairForce& out = q_force[p];
           out.force = cf.force;
           out.torque_i = -ai * geo.normal.cross(cf.force);
           out.lever_ratio = lever_ratio;
-          if (rolling && pc.rolling_friction > 0.0) {
-            rolling_torque(pc, cf, geo.normal, wi - sw[j], r_eff, ss_rolling[p], history_dt);
-            out.torque_i += ss_rolling[p];
+          if (roll && pc.rolling_friction > 0.0) {
+            rolling_torque(pc, cf, geo.normal, wi - q_w[j], r_eff, q_rolling[p], history_dt);
+            out.torque_i += q_rolling[p];
           }
         }
       }
@@ -836,19 +860,19 @@ struct Simulation::State {
           }
         }
         release_unused_slots(slots, used);
-        for (std::uint32_t p = ss_start[i]; p < ss_start[i + 1]; ++p) {
-          if (ss_active[p]) {
-            f += ss_force[p].force;
-            tq += ss_force[p].torque_i;
+        for (std::uint32_t p = q_start[i]; p < q_start[i + 1]; ++p) {
+          if (q_active[p]) {
+            f += q_force[p].force;
+            tq += q_force[p].torque_i;
           }
         }
-        for (std::uint32_t k = ss_rev_start[i]; k < ss_rev_start[i + 1]; ++k) {
-          const std::uint32_t p = ss_rev[k];
-          if (ss_active[p]) {
-            const SpherePairForce& pf = ss_force[p];
+        for (std::uint32_t k = q_rev_start[i]; k < q_rev_start[i + 1]; ++k) {
+          const std::uint32_t p = q_rev[k];
+          if (q_active[p]) {
+            const SpherePairForce& pf = q_force[p];
             f -= pf.force;
-            if (rolling) {
-              tq += pf.lever_ratio * (pf.torque_i - ss_rolling[p]) - ss_rolling[p];
+            if (roll) {
+              tq += pf.lever_ratio * (pf.torque_i - q_rolling[p]) - q_rolling[p];
             } else {
               tq += pf.lever_ratio * pf.torque_i;
             }
