@@ -11,6 +11,7 @@ packages=(
   libspdlog-dev nlohmann-json3-dev libcli11-dev
   libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
+  jq bc python3 procps                      # the service tests drive real processes from bash
 )
 missing=()
 for p in "${packages[@]}"; do
