@@ -159,9 +159,11 @@ int main(int argc, char** argv) {
   CLI::App app{"winnow-bench: fixed DEM workloads, particle-steps per second per core"};
   app.add_flag("--quick", o.quick, "a few seconds: N=5000 spheres 2000 steps, straw box 0.2 m 1000 steps, no settling");
   app.add_option("--workloads", o.workloads, "any of a (spheres), b (straw), c (mixture)")->capture_default_str();
-  app.add_option("--spheres", o.sphere_sizes, "sphere counts for (a): 5000 or multiples of 20000 (tiled)")->capture_default_str();
-  app.add_option("--straw-boxes", o.straw_boxes, "box footprints [m] for (b) and (c)")->capture_default_str();
-  app.add_option("--threads", o.threads, "thread counts")->capture_default_str();
+  app.add_option("--spheres", o.sphere_sizes, "sphere counts for (a): 5000 or multiples of 20000 (tiled)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--straw-boxes", o.straw_boxes, "box footprints [m] for (b) and (c)")->delimiter(',')->capture_default_str();
+  app.add_option("--threads", o.threads, "thread counts")->delimiter(',')->capture_default_str();
   app.add_option("--sphere-steps", o.sphere_steps, "timed steps for (a) (20000 = one period)")->capture_default_str();
   app.add_option("--straw-periods", o.straw_periods, "timed shaking periods for (b) and (c)")->capture_default_str();
   app.add_option("--settle-s", o.settle_s, "settling time of the straw bed, box still (not timed)")->capture_default_str();
