@@ -20,7 +20,8 @@ log=$out/side-by-side-$(date +%Y%m%d-%H%M%S).log
 anchors() {
   for a in "liggghts 5000 1" "liggghts 20000 1" "liggghts 20000 2" "yade-fibres 1"; do
     echo "== anchor $a   [before: $(uptime)]"
-    "$anchor" $a
+    # CPU seconds of the whole anchor process (and its MPI ranks), next to its own wall figure
+    /usr/bin/time -f "   [cpu: user_s=%U sys_s=%S wall_s=%e]" "$anchor" $a
     echo "   [after: $(uptime)]"
   done
 }
