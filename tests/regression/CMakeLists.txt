@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: MIT
+# Whole experiments: the curve's shape, the paper's qualitative result, repeatability, stored curves.
+add_executable(experiment_regression_tests experiment_test.cpp)
+target_link_libraries(experiment_regression_tests PRIVATE winnow::experiment winnow::analysis winnow::config GTest::gtest_main)
+target_compile_definitions(experiment_regression_tests PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+winnow_target_defaults(experiment_regression_tests)
+gtest_discover_tests(experiment_regression_tests PROPERTIES LABELS "regression" DISCOVERY_TIMEOUT 30)
