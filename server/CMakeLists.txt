@@ -7,6 +7,7 @@ add_library(winnow_server STATIC
   src/journal.cpp
   src/request_mapping.cpp
   src/job_runner.cpp
+  src/claim_book.cpp
   src/server.cpp
   src/command_line.cpp
 )

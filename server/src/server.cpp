@@ -11,6 +11,7 @@
 #include "winnow/msg/json_mapping.hpp"
 #include "winnow/msg/topics.hpp"
 #include "winnow/server/archive_thread.hpp"
+#include "winnow/server/claim_book.hpp"
 #include "winnow/server/job_queue.hpp"
 #include "winnow/server/job_runner.hpp"
 #include "winnow/server/journal.hpp"
@@ -28,6 +29,7 @@
 #include <ctime>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 #include <unistd.h>
 
@@ -129,7 +131,11 @@ std::shared_ptr<spdlog::logger> make_logger(const ServerConfig& config) {
   return logger;
 }
 
-enum class StopReason : int { none = 0, cancel = 1, shutdown = 2 };
+enum class StopReason : int { none = 0, cancel = 1, shutdown = 2, handover = 3 };
+
+/// A newly started server decides no election before this: the other servers' transient-local
+/// claims arrive within it on loopback and on a LAN.
+constexpr std::chrono::milliseconds discovery_grace{1000};
 
 struct Job {
   std::string id;
@@ -141,6 +147,7 @@ struct Job {
   std::string config_json;
   std::string accepted_utc;
   std::int32_t attempt = 0;
+  std::uint32_t round = 0;   ///< the election this server won (0 = not shared)
   std::stop_source stop;
   std::atomic<StopReason> stop_reason{StopReason::none};
   std::atomic<bool> running{false};
@@ -150,6 +157,19 @@ struct Job {
 struct PendingRequest {
   json request;
   Clock::time_point deadline;
+};
+
+/// A valid job this server knows but does not own (work sharing): it bids for it, or stands by
+/// while another server owns it and bids again when that owner's claim lapses.
+struct Candidate {
+  json request;
+  experiment::ExperimentConfig config;
+  bool bidding = false;             ///< our bid of `round` is on the bus and undecided
+  std::uint32_t round = 0;
+  std::int64_t load = 0;
+  Clock::time_point decide_at{};
+  std::string last_owner;           ///< who held it last (for the "taken over from" note)
+  bool in_journal = false;          ///< our journal has a row (restart, or handed over earlier)
 };
 
 }  // namespace
@@ -183,16 +203,19 @@ struct Server::Impl {
   dds::Topic<msg::SeparationSample> sample_topic;
   dds::Topic<msg::JobResult> result_topic;
   dds::Topic<msg::ServerInfo> info_topic;
+  dds::Topic<msg::JobClaim> claim_topic;
   dds::DataReader<msg::CropParameterSet> crop_set_reader;
   dds::DataReader<msg::JobRequest> request_reader;
   dds::DataReader<msg::JobCancel> cancel_reader;
   dds::DataReader<msg::ServerInfo> info_reader;
+  dds::DataReader<msg::JobClaim> claim_reader;
   dds::DataWriter<msg::JobStatus> status_writer;
   dds::DataWriter<msg::SeparationSample> sample_writer;
   dds::DataWriter<msg::JobResult> result_writer;
   dds::DataWriter<msg::ServerInfo> info_writer;
+  dds::DataWriter<msg::JobClaim> claim_writer;
   dds::GuardCondition m_wake;
-  dds::ReadCondition crop_set_ready, request_ready, cancel_ready, info_ready;
+  dds::ReadCondition crop_set_ready, request_ready, cancel_ready, info_ready, claim_ready;
   dds::WaitSet waitset;
 
   // --- jobs
@@ -204,6 +227,10 @@ struct Server::Impl {
   std::map<std::string, PendingRequest> pending;  ///< waiting for their crop set
   std::set<std::string> early_cancels;            ///< cancels of ids not seen yet
   std::set<std::string> other_servers;
+  // --- work sharing (main thread only; README "Several servers on one domain")
+  ClaimBook claims;                               ///< the other servers' claims
+  std::map<std::string, Candidate> candidates;    ///< jobs we may have to run
+  Clock::time_point started_at = Clock::now();
   std::atomic<int> running_count{0};
   std::atomic<std::uint64_t> done_count{0};
   std::atomic<bool> m_stop_requested{false};
@@ -216,7 +243,8 @@ struct Server::Impl {
   void recover();
   void handle_request(const msg::JobRequest& request);
   void process_request(const std::string& id, const json& request);
-  void accept(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config);
+  void accept(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config,
+              std::uint32_t round = 0, const std::string& note = {});
   void handle_cancel(const std::string& id, const std::string& reason);
   void handle_crop_set(const msg::CropParameterSet& set);
   void retry_pending(bool final_attempt_only);
@@ -225,6 +253,17 @@ struct Server::Impl {
   void run_one(const std::shared_ptr<Job>& job);
   void forget(const std::string& id);
   void dispose_expired();
+
+  // --- work sharing
+  void offer(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config,
+             bool in_journal);
+  void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
+  void elect();
+  void take_claims();
+  void resolve_conflict(const std::string& id);
+  void hand_over(const std::shared_ptr<Job>& job, const std::string& holder);
+  void write_claim(const std::string& id, ClaimState claim_state, std::uint32_t round, std::int64_t load);
+  [[nodiscard]] std::int64_t load_milli() const;
 
   // --- publishing
   void publish_status(const std::string& id, msg::JobState job_state, const std::string& reason,
@@ -256,25 +295,30 @@ Server::Impl::Impl(ServerConfig c)
       sample_topic(participant, msg::sample_qos()),
       result_topic(participant, msg::result_qos()),
       info_topic(participant, msg::server_info_qos()),
+      claim_topic(participant, msg::claim_qos()),
       crop_set_reader(participant, crop_set_topic, msg::crop_set_qos()),
       request_reader(participant, request_topic, msg::request_qos()),
       cancel_reader(participant, cancel_topic, msg::cancel_qos()),
       info_reader(participant, info_topic, msg::server_info_qos()),
+      claim_reader(participant, claim_topic, msg::claim_qos()),
       status_writer(participant, status_topic, msg::status_qos()),
       sample_writer(participant, sample_topic, msg::sample_qos()),
       result_writer(participant, result_topic, msg::result_qos()),
       info_writer(participant, info_topic, msg::server_info_qos()),
+      claim_writer(participant, claim_topic, msg::claim_qos()),
       m_wake(participant),
       crop_set_ready(crop_set_reader),
       request_ready(request_reader),
       cancel_ready(cancel_reader),
       info_ready(info_reader),
+      claim_ready(claim_reader),
       waitset(participant) {
   waitset.attach(m_wake.handle(), 0);
   waitset.attach(crop_set_ready.handle(), 1);
   waitset.attach(request_ready.handle(), 2);
   waitset.attach(cancel_ready.handle(), 3);
   waitset.attach(info_ready.handle(), 4);
+  waitset.attach(claim_ready.handle(), 5);
   signal_thread = std::jthread([this](std::stop_token stop) {
     const timespec timeout{0, 200'000'000};
     while (!stop.stop_requested()) {
@@ -434,6 +478,11 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
     std::lock_guard lock(jobs_mutex);
     if (jobs.contains(id) || pending.contains(id)) return;
   }
+  if (candidates.contains(id)) return;
+  if (claims.finished(id)) {
+    log->debug("job {} was finished by server {}: not run again", id, claims.holder(id)->server_id);
+    return;
+  }
   if (journal.contains(id) || fs::exists(archive::archive_path(config.archive_dir, id))) {
     log->debug("job {} already accepted: not run again", id);
     return;
@@ -472,6 +521,7 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
 void Server::Impl::process_request(const std::string& id, const json& request) {
   Resolution resolution = resolve_request(request, crop_sets, config);
   if (!resolution.errors.empty()) return reject(id, join(resolution.errors));
+  if (config.share_work) return offer(id, request, resolution.config, false);
   if (queue.size() >= config.max_queue) {
     return reject(id, "server " + config.server_id + " queue is full (" + std::to_string(config.max_queue) +
                           " jobs); submit later or to another server");
@@ -479,7 +529,8 @@ void Server::Impl::process_request(const std::string& id, const json& request) {
   accept(id, request, resolution.config);
 }
 
-void Server::Impl::accept(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config) {
+void Server::Impl::accept(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config,
+                          std::uint32_t round, const std::string& note) {
   auto job = std::make_shared<Job>();
   job->id = id;
   job->priority = request.value("priority", 0);
@@ -488,6 +539,7 @@ void Server::Impl::accept(const std::string& id, const json& request, const expe
   job->request_json = request.dump();
   job->config_json = config::to_json(experiment_config).dump();
   job->accepted_utc = utc_now();
+  job->round = round;
   JournalEntry entry;
   entry.job_id = id;
   entry.priority = job->priority;
@@ -495,15 +547,28 @@ void Server::Impl::accept(const std::string& id, const json& request, const expe
   entry.request_json = job->request_json;
   entry.config_json = job->config_json;
   try {
-    if (!journal.accept(entry)) return;  // accepted before (a re-delivery): never twice
+    if (!journal.accept(entry)) {
+      // Accepted before. Alone, a re-delivery: never twice. Sharing, an election won for a job
+      // our journal holds unfinished (a restart) or handed over: it is ours again.
+      auto existing = journal.find(id);
+      const bool resumable = existing && (existing->state == "queued" || existing->state == "running" ||
+                                          existing->state == "handed_over");
+      if (!config.share_work || !resumable) return;
+      journal.set_state(id, "queued", note);
+      job->priority = existing->priority;
+      job->attempt = existing->attempt;
+      entry = *existing;
+    }
   } catch (const std::exception& e) {
     log->error("journal: cannot accept {}: {}", id, e.what());
+    if (config.share_work) write_claim(id, ClaimState::done, round, 0);
     return reject(id, std::string("server cannot record the job: ") + e.what());
   }
   job->sequence = entry.sequence;
   // Accepted: the row is committed. Only now say so.
   if (early_cancels.erase(id) > 0) {
     journal.set_state(id, "cancelled", "cancelled before it was accepted");
+    if (config.share_work) write_claim(id, ClaimState::done, round, 0);
     publish_status(id, winnow_msg_JOB_CANCELLED, "cancelled before it was accepted");
     std::lock_guard lock(jobs_mutex);
     finished.emplace_back(Clock::now(), id);
@@ -513,9 +578,10 @@ void Server::Impl::accept(const std::string& id, const json& request, const expe
     std::lock_guard lock(jobs_mutex);
     jobs[id] = job;
   }
-  publish_status(id, winnow_msg_JOB_QUEUED, "", nullptr, 0);
+  publish_status(id, winnow_msg_JOB_QUEUED, note, nullptr, job->attempt);
   queue.push(job->priority, job->sequence, job);
-  log->info("accepted job {} (priority {}, owner '{}')", id, job->priority, shown(job->owner));
+  log->info("accepted job {} (priority {}, owner '{}'{}{})", id, job->priority, shown(job->owner),
+            round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note);
 }
 
 void Server::Impl::handle_crop_set(const msg::CropParameterSet& set) {
@@ -567,6 +633,7 @@ void Server::Impl::handle_cancel(const std::string& id, const std::string& reaso
     job->stop_reason = StopReason::cancel;
     if (queue.remove(id)) {
       journal.set_state(id, "cancelled", why);
+      if (config.share_work) write_claim(id, ClaimState::done, job->round, 0);
       publish_status(id, winnow_msg_JOB_CANCELLED, why, nullptr, job->attempt);
       forget(id);
       log->info("cancelled queued job {}", id);
@@ -576,7 +643,9 @@ void Server::Impl::handle_cancel(const std::string& id, const std::string& reaso
     }
     return;
   }
-  if (journal.contains(id)) return;  // already finished (or cancelled): nothing to do
+  // Finished here already: nothing to do. A job we only stand by for (another server owns it) is
+  // cancelled by its owner; the note matters only if we take it over.
+  if (journal.contains(id) && !candidates.contains(id)) return;
   if (early_cancels.size() < 10000) early_cancels.insert(id);
 }
 
@@ -609,8 +678,202 @@ void Server::Impl::dispose_expired() {
     (void)dds_dispose(result_writer.handle(), &result);
     (void)dds_unregister_instance(result_writer.handle(), &result);
     (void)dds_unregister_instance(sample_writer.handle(), &sample);
+    if (config.share_work) {
+      msg::JobClaim claim{};
+      claim.job_id = mutable_text(id);
+      claim.server_id = mutable_text(config.server_id);
+      (void)dds_dispose(claim_writer.handle(), &claim);
+      (void)dds_unregister_instance(claim_writer.handle(), &claim);
+    }
     log->debug("disposed instances of finished job {}", shown(id));
   }
+  claims.purge(limit);
+}
+
+// --------------------------------------------------------------------------- work sharing
+// README "Several servers on one domain". Every server that sees a valid request bids for it on
+// JobClaim; after claim_settle_s the alive bids elect one owner (ClaimBook's rules), which alone
+// journals, queues, runs and publishes the job. The others stand by; when the owner's claim loses
+// liveliness (its process died) or is disposed (it stopped) before the job is done, they bid again
+// in the next round and the winner takes the job over.
+
+void Server::Impl::write_claim(const std::string& id, ClaimState claim_state, std::uint32_t round, std::int64_t load) {
+  msg::JobClaim claim{};
+  claim.job_id = mutable_text(id);
+  claim.server_id = mutable_text(config.server_id);
+  claim.state = claim_state == ClaimState::owner  ? winnow_msg_CLAIM_OWNER
+                : claim_state == ClaimState::done ? winnow_msg_CLAIM_DONE
+                                                  : winnow_msg_CLAIM_BID;
+  claim.round = round;
+  claim.load = load;
+  claim.claimed_unix_ns = unix_ns();
+  try {
+    claim_writer.write(claim);
+  } catch (const std::exception& e) {
+    log->warn("cannot publish claim on {}: {}", shown(id), e.what());
+  }
+}
+
+std::int64_t Server::Impl::load_milli() const {
+  std::int64_t bidding = 0;
+  for (const auto& [id, candidate] : candidates) bidding += candidate.bidding ? 1 : 0;
+  const auto busy = static_cast<std::int64_t>(queue.size()) + running_count.load() + bidding;
+  return busy * 1000 / std::max(1, config.resolved_workers());
+}
+
+void Server::Impl::offer(const std::string& id, const json& request, const experiment::ExperimentConfig& experiment_config,
+                         bool in_journal) {
+  Candidate candidate;
+  candidate.request = request;
+  candidate.config = experiment_config;
+  candidate.in_journal = in_journal;
+  auto& c = candidates[id] = std::move(candidate);
+  if (claims.holder(id) != nullptr) return;  // elect() settles it: finished → dropped, owned → stand by
+  bid(id, c, std::max<std::uint32_t>(1, claims.max_round(id)));
+}
+
+void Server::Impl::bid(const std::string& id, Candidate& c, std::uint32_t round) {
+  c.bidding = true;
+  c.round = round;
+  c.load = load_milli();
+  write_claim(id, ClaimState::bid, round, c.load);
+  const auto now = Clock::now();
+  const auto settle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.claim_settle_s));
+  // Alone on the domain (no other ServerInfo) a bid needs no settling; a new server waits for
+  // discovery first either way.
+  c.decide_at = std::max(other_servers.empty() ? now : now + settle, started_at + discovery_grace);
+  log->debug("bid for job {} (round {}, load {})", id, round, c.load);
+}
+
+void Server::Impl::elect() {
+  const auto now = Clock::now();
+  const auto settle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.claim_settle_s));
+  std::vector<std::string> won, dropped;
+  for (auto& [id, c] : candidates) {
+    if (const Claim* holder = claims.holder(id)) {
+      if (holder->state == ClaimState::done) {
+        if (c.in_journal) journal.set_state(id, "handed_over", "finished by server " + holder->server_id);
+        log->info("job {} was finished by server {}; not running it", id, holder->server_id);
+        dropped.push_back(id);
+        continue;
+      }
+      if (c.bidding || c.last_owner != holder->server_id) {
+        log->info("job {} is owned by server {} (round {}); standing by", id, holder->server_id, holder->round);
+        if (c.in_journal) journal.set_state(id, "handed_over", "taken over by server " + holder->server_id);
+      }
+      c.bidding = false;
+      c.last_owner = holder->server_id;
+      c.round = std::max(c.round, holder->round);  // its claim is forgotten once it lapses
+      continue;
+    }
+    if (!c.bidding) {  // the owner is gone before the job was done: the next round
+      log->info("job {}: the claim of server {} lapsed; bidding to take it over", id, c.last_owner);
+      bid(id, c, std::max(claims.max_round(id), c.round) + 1);
+      continue;
+    }
+    if (now < c.decide_at) continue;
+    if (const auto top = claims.max_bid_round(id); top > c.round) {
+      bid(id, c, top);  // others already moved on to a later round: join it
+      continue;
+    }
+    Claim mine;
+    mine.server_id = config.server_id;
+    mine.round = c.round;
+    mine.load = c.load;
+    if (claims.winner(id, mine) == config.server_id) {
+      won.push_back(id);
+    } else {
+      c.decide_at = now + settle;  // the winner claims ownership (or its bid lapses) meanwhile
+    }
+  }
+  for (const auto& id : dropped) candidates.erase(id);
+  for (const auto& id : won) {
+    auto node = candidates.extract(id);
+    Candidate& c = node.mapped();
+    write_claim(id, ClaimState::owner, c.round, c.load);
+    std::string note;
+    if (!c.last_owner.empty()) {
+      note = "taken over from server " + c.last_owner + " (round " + std::to_string(c.round) + ")";
+    } else if (c.in_journal) {
+      note = "resumed after a server restart";
+    }
+    accept(id, c.request, c.config, c.round, note);
+  }
+}
+
+void Server::Impl::take_claims() {
+  std::set<std::string> changed;
+  claim_reader.take([&](const msg::JobClaim& claim, const dds_sample_info_t& info) {
+    const std::string_view job_id = msg::text(claim.job_id);
+    const std::string_view server_id = msg::text(claim.server_id);
+    if (server_id == config.server_id || job_id.empty() || job_id.size() > config.max_string_bytes ||
+        server_id.size() > config.max_string_bytes) {
+      return;
+    }
+    const std::string id(job_id);
+    if (info.valid_data) {
+      Claim c;
+      c.server_id = std::string(server_id);
+      c.state = claim.state == winnow_msg_CLAIM_OWNER  ? ClaimState::owner
+                : claim.state == winnow_msg_CLAIM_DONE ? ClaimState::done
+                                                       : ClaimState::bid;
+      c.round = claim.round;
+      c.load = claim.load;
+      c.seen = Clock::now();
+      claims.update(id, std::move(c));
+    }
+    if (info.instance_state != DDS_IST_ALIVE) {
+      log->debug("claim of server {} on job {} lapsed", shown(server_id), shown(job_id));
+      claims.lapse(id, std::string(server_id));
+    }
+    changed.insert(id);
+  });
+  for (const auto& id : changed) resolve_conflict(id);
+}
+
+void Server::Impl::resolve_conflict(const std::string& id) {
+  std::shared_ptr<Job> job;
+  {
+    std::lock_guard lock(jobs_mutex);
+    if (auto it = jobs.find(id); it != jobs.end()) job = it->second;
+  }
+  if (!job) return;
+  const Claim* holder = claims.holder(id);
+  if (holder == nullptr) return;
+  // Two owners (claims crossed, or a lease lapsed while the owner was alive): the same rule on
+  // every server keeps one. Ours loses to a done claim or to a lower (round, server id).
+  const bool we_lose = holder->state == ClaimState::done ||
+                       std::tie(holder->round, holder->server_id) < std::tie(job->round, config.server_id);
+  if (we_lose) hand_over(job, holder->server_id);
+}
+
+void Server::Impl::hand_over(const std::shared_ptr<Job>& job, const std::string& holder) {
+  const std::string why = "handed over to server " + holder + " (it holds the job)";
+  log->warn("job {}: {}", job->id, why);
+  write_claim(job->id, ClaimState::bid, job->round, 0);
+  job->cancel_reason = why;
+  job->stop_reason = StopReason::handover;
+  if (queue.remove(job->id)) {
+    journal.set_state(job->id, "handed_over", why);
+    forget(job->id);
+  } else {
+    job->stop.request_stop();  // the worker journals it and publishes nothing
+  }
+  // Our status of it is stale: take it out of our transient-local history.
+  msg::JobStatus status{};
+  status.job_id = mutable_text(job->id);
+  (void)dds_unregister_instance(status_writer.handle(), &status);
+  Candidate c;
+  try {
+    c.request = json::parse(job->request_json);
+  } catch (const std::exception&) {
+    c.request = json::object();
+  }
+  c.config = job->config;
+  c.in_journal = true;
+  c.round = job->round;
+  c.last_owner = holder;
+  candidates[job->id] = std::move(c);
 }
 
 // -------------------------------------------------------------------------------- workers
@@ -619,6 +882,11 @@ void Server::Impl::dispose_expired() {
 void Server::Impl::worker_loop(std::stop_token stop) {
   while (auto job = queue.pop(stop)) {
     if (job->stop_reason == StopReason::cancel) continue;
+    if (job->stop_reason == StopReason::handover) {
+      journal.set_state(job->id, "handed_over", job->cancel_reason);
+      forget(job->id);
+      continue;
+    }
     run_one(job);
   }
 }
@@ -651,13 +919,21 @@ void Server::Impl::run_one(const std::shared_ptr<Job>& job) {
     RunOutcome outcome = run_job(job->config, sink, job->stop.get_token(),
                                  std::chrono::duration<double>(config.status_interval_s));
     if (outcome.cancelled) {
-      if (job->stop_reason == StopReason::shutdown) {
-        const std::string why = "interrupted by server shutdown; runs again when " + config.server_id + " restarts";
+      if (job->stop_reason == StopReason::handover) {
+        // Another server holds the job (README "conflicts"): it publishes; we say nothing more.
+        journal.set_state(job->id, "handed_over", job->cancel_reason);
+        log->info("job {} stopped after {:.2f} s: {}", job->id, outcome.record.wall_s, job->cancel_reason);
+      } else if (job->stop_reason == StopReason::shutdown) {
+        const std::string why = config.share_work
+                                    ? "interrupted by server shutdown; another server takes it over, or " +
+                                          config.server_id + " when it restarts"
+                                    : "interrupted by server shutdown; runs again when " + config.server_id + " restarts";
         journal.set_state(job->id, "queued", why);
         publish_status(job->id, winnow_msg_JOB_QUEUED, why, nullptr, job->attempt);
         log->info("job {} interrupted by shutdown; stays queued", job->id);
       } else {
         journal.set_state(job->id, "cancelled", job->cancel_reason);
+        if (config.share_work) write_claim(job->id, ClaimState::done, job->round, 0);
         publish_status(job->id, winnow_msg_JOB_CANCELLED, job->cancel_reason, nullptr, job->attempt);
         log->info("job {} cancelled after {:.2f} s", job->id, outcome.record.wall_s);
       }
@@ -682,6 +958,7 @@ void Server::Impl::run_one(const std::shared_ptr<Job>& job) {
       }
       path = fs::absolute(path).string();
       journal.set_state(job->id, "done", "", path);
+      if (config.share_work) write_claim(job->id, ClaimState::done, job->round, 0);
       publish_result(job->id, winnow_msg_JOB_DONE, "", record, path);
       ProgressReport last;
       last.phase = "done";
@@ -705,6 +982,7 @@ void Server::Impl::run_one(const std::shared_ptr<Job>& job) {
     } catch (const std::exception& journal_error) {
       log->error("journal: {}", journal_error.what());
     }
+    if (config.share_work) write_claim(job->id, ClaimState::done, job->round, 0);
     archive::JobRecord empty;
     empty.fit = fit_record({}, {});
     publish_result(job->id, winnow_msg_JOB_FAILED, why, empty, "");
@@ -757,6 +1035,17 @@ void Server::Impl::recover() {
         publish_status(entry.job_id, winnow_msg_JOB_FAILED, why);
         continue;
       }
+      if (config.share_work) {
+        // Another server may have taken it over while we were down: run it only if we win it again.
+        json request = json::object();
+        try {
+          request = json::parse(entry.request_json);
+        } catch (const std::exception&) {
+        }
+        offer(entry.job_id, request, job->config, true);
+        ++requeued;
+        continue;
+      }
       {
         std::lock_guard lock(jobs_mutex);
         jobs[job->id] = job;
@@ -767,9 +1056,12 @@ void Server::Impl::recover() {
       ++requeued;
       continue;
     }
-    // Finished: republish the final status (and result) while inside the retention.
+    // Finished: republish the final status (and result) while inside the retention. A job
+    // another server took over is that server's to publish.
+    if (entry.state == "handed_over") continue;
     const std::int64_t age_ns = unix_ns() - entry.updated_unix_ns;
     if (age_ns > retention_ns) continue;
+    if (config.share_work) write_claim(entry.job_id, ClaimState::done, 0, 0);
     msg::JobState final_state = winnow_msg_JOB_FAILED;
     (void)msg::parse_state(entry.state, final_state);
     if (final_state == winnow_msg_JOB_DONE) {
@@ -787,7 +1079,9 @@ void Server::Impl::recover() {
     std::lock_guard lock(jobs_mutex);
     finished.emplace_back(Clock::now() - std::chrono::nanoseconds(age_ns), entry.job_id);
   }
-  if (requeued > 0) log->info("requeued {} unfinished job(s) from the journal", requeued);
+  if (requeued > 0) {
+    log->info("{} {} unfinished job(s) from the journal", config.share_work ? "bidding again for" : "requeued", requeued);
+  }
 }
 
 int Server::Impl::run() {
@@ -817,6 +1111,16 @@ int Server::Impl::run() {
     } else if (signal != 0 && state == LifecycleState::draining && !interrupted) {
       drain_deadline = Clock::now();  // a second signal: interrupt now
     }
+    info_reader.take([&](const msg::ServerInfo& info, const dds_sample_info_t& sample_info) {
+      const std::string id(msg::text(info.server_id));
+      if (id == config.server_id) return;
+      if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
+        if (other_servers.insert(id).second) log->info("sees server {}", shown(id));
+      } else if (sample_info.instance_state != DDS_IST_ALIVE) {
+        if (other_servers.erase(id) > 0) log->info("server {} is gone", shown(id));
+      }
+    });
+    if (config.share_work) take_claims();
     if (state == LifecycleState::active) {
       crop_set_reader.take([&](const msg::CropParameterSet& set, const dds_sample_info_t& info) {
         if (info.valid_data) handle_crop_set(set);
@@ -830,19 +1134,11 @@ int Server::Impl::run() {
         }
       });
       retry_pending(true);
+      if (config.share_work) elect();
     }
     cancel_reader.take([&](const msg::JobCancel& cancel, const dds_sample_info_t& info) {
       if (info.valid_data && msg::text(cancel.job_id).size() <= config.max_string_bytes) {
         handle_cancel(std::string(msg::text(cancel.job_id)), std::string(msg::text(cancel.reason)));
-      }
-    });
-    info_reader.take([&](const msg::ServerInfo& info, const dds_sample_info_t& sample_info) {
-      const std::string id(msg::text(info.server_id));
-      if (id == config.server_id) return;
-      if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
-        if (other_servers.insert(id).second) log->info("sees server {}", shown(id));
-      } else if (sample_info.instance_state != DDS_IST_ALIVE) {
-        if (other_servers.erase(id) > 0) log->info("server {} is gone", shown(id));
       }
     });
     if (state == LifecycleState::draining) {

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// What one server knows of the other servers' JobClaims (README "Several servers on one domain").
+// Plain values, no DDS: the server feeds it the samples and liveliness changes of its JobClaim
+// reader and asks it who holds a job and who wins an election. Every server evaluates the same
+// rules on the same claims, so they agree without a broker:
+//   - a job is *finished* once any server's claim on it says done (alive or not);
+//   - a job is *held* by an alive owner claim; of two alive owners the lower (round, server id)
+//     holds it (the other one stops: README, "conflicts");
+//   - with no holder, the alive bids of the highest round elect the owner: the lowest load, then the
+//     lowest claim_hash(job, server), then the lowest server id.
+// Not thread-safe: the server's main thread owns it.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+
+namespace winnow::server {
+
+enum class ClaimState { bid, owner, done };
+
+struct Claim {
+  std::string server_id;
+  ClaimState state = ClaimState::bid;
+  std::uint32_t round = 0;
+  std::int64_t load = 0;  ///< 1000 × jobs per worker when the claim was written
+  bool alive = true;
+  std::chrono::steady_clock::time_point seen{};
+};
+
+/// FNV-1a (64 bit, fmix64-finished) of job id, a NUL and server id: a tie-break that spreads a burst of equal bids
+/// over the servers, the same on every host and build.
+[[nodiscard]] std::uint64_t claim_hash(std::string_view job_id, std::string_view server_id);
+
+/// Whether bid `a` beats bid `b` for this job (lower load, then lower hash, then lower id).
+[[nodiscard]] bool bid_precedes(std::string_view job_id, const Claim& a, const Claim& b);
+
+class ClaimBook {
+ public:
+  /// Records a claim of another server (a valid sample).
+  void update(const std::string& job_id, Claim claim);
+  /// The claim of (job, server) lost liveliness or was disposed. A done claim is kept (the job stays
+  /// finished); any other is forgotten.
+  void lapse(const std::string& job_id, const std::string& server_id);
+
+  [[nodiscard]] bool finished(const std::string& job_id) const;
+  /// The claim that holds the job: a done claim, else the alive owner with the lowest (round, id);
+  /// null when nobody holds it.
+  [[nodiscard]] const Claim* holder(const std::string& job_id) const;
+  /// The highest round of any claim known for the job (0 if none).
+  [[nodiscard]] std::uint32_t max_round(const std::string& job_id) const;
+  /// The highest round among the alive bids (0 if none).
+  [[nodiscard]] std::uint32_t max_bid_round(const std::string& job_id) const;
+  /// The server elected among `mine` and the alive bids of the same round.
+  [[nodiscard]] std::string winner(const std::string& job_id, const Claim& mine) const;
+
+  /// Drops finished jobs last heard of before `limit` (the retention).
+  void purge(std::chrono::steady_clock::time_point limit);
+  [[nodiscard]] std::size_t size() const { return m_jobs.size(); }
+
+ private:
+  std::map<std::string, std::map<std::string, Claim>> m_jobs;  ///< job id → server id → claim
+};
+
+}  // namespace winnow::server
