@@ -4,12 +4,15 @@
 #include "winnow/analysis/curve_fit.hpp"
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/engine/simulation.hpp"
+#include "winnow/experiment/bending_test.hpp"
 #include "winnow/experiment/experiment.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -75,6 +78,39 @@ json fit_json(const experiment::ExperimentResult& result) {
   return out;
 }
 
+// The virtual three-point bending test of the crop set's straw (calibration, DESIGN §2.1).
+int bending_test(const experiment::ExperimentConfig& config, int segments, double span_m, double load_n) {
+  const auto& crop = config.crop;
+  const auto properties = experiment::straw_properties(crop);
+  if (span_m <= 0.0) span_m = 0.8 * crop.straw_length_m;
+  if (load_n <= 0.0) {
+    // A load that bends the straw by about 1 % of the span: small deflection, linear theory holds.
+    const double r_in = crop.straw_radius_m - crop.straw_wall_m;
+    const double i_b = std::numbers::pi / 4.0 * (std::pow(crop.straw_radius_m, 4) - std::pow(r_in, 4));
+    load_n = 48.0 * crop.straw_bending_modulus_pa * i_b * (0.01 * span_m) / std::pow(span_m, 3);
+  }
+  try {
+    const auto r = experiment::three_point_bending_test(properties, crop.straw_length_m, segments, span_m, load_n);
+    const json out = {{"type", "bending_test"},
+                      {"segments", segments},
+                      {"span_m", r.span_m},
+                      {"load_n", load_n},
+                      {"deflection_m", r.deflection_m},
+                      {"slope_n_per_m", r.slope_n_per_m},
+                      {"theory_slope_n_per_m", r.theory_slope_n_per_m},
+                      {"implied_bending_modulus_pa", r.implied_bending_modulus_pa},
+                      {"crop_bending_modulus_pa", crop.straw_bending_modulus_pa},
+                      {"relative_difference", r.implied_bending_modulus_pa / crop.straw_bending_modulus_pa - 1.0},
+                      {"converged", r.converged},
+                      {"steps", r.steps}};
+    std::cout << out.dump() << "\n";
+    return r.converged ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "winnow-run: the bending test is rejected: " << e.what() << "\n";
+    return 2;
+  }
+}
+
 }  // namespace
 
 int run(const std::vector<std::string>& args) {
@@ -87,6 +123,13 @@ int run(const std::vector<std::string>& args) {
   app.add_option("-t,--threads", threads, "threads for this run (overrides settings.threads)")->check(CLI::Range(1, 256));
   app.add_option("--print-preset", preset_name, "print the full JSON of a shipped preset and exit");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  bool bend = false;
+  int bend_segments = 16;
+  double bend_span_m = 0.0, bend_load_n = 0.0;
+  app.add_flag("--bending-test", bend, "run the virtual 3-point bending test of the scenario's straw instead");
+  app.add_option("--segments", bend_segments, "bending test: segments of the test straw (even, >= 12 for 2 %)");
+  app.add_option("--span", bend_span_m, "bending test: support span [m] (default 0.8 L)");
+  app.add_option("--load", bend_load_n, "bending test: mid-span load [N] (default: 1 % deflection)");
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend());
     app.parse(reversed);
@@ -126,6 +169,8 @@ int run(const std::vector<std::string>& args) {
     for (const auto& err : e.errors()) std::cerr << "  " << err.message() << "\n";
     return 2;
   }
+
+  if (bend) return bending_test(config, bend_segments, bend_span_m, bend_load_n);
 
   ConsoleProgress progress(quiet);
   const auto start = std::chrono::steady_clock::now();

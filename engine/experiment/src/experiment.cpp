@@ -86,18 +86,6 @@ engine::PairProperties pair(double friction, double restitution, double rolling 
   return {friction, restitution, rolling};
 }
 
-engine::StrawProperties straw_properties(const CropParameters& c) {
-  engine::StrawProperties p;
-  p.outer_radius_m = c.straw_radius_m;
-  p.wall_m = c.straw_wall_m;
-  p.unit_mass_kg_per_m = c.straw_unit_mass_kg_per_m;
-  p.tensile_modulus_pa = c.straw_tensile_modulus_pa;
-  p.bending_modulus_pa = c.straw_bending_modulus_pa;
-  p.shear_modulus_pa = c.straw_shear_modulus_pa;
-  p.damping_ratio = c.straw_damping_ratio;
-  return p;
-}
-
 double max_grain_radius_m(const CropParameters& c) {
   switch (c.grain_radius_spread) {
     case SpreadKind::none: return c.grain_radius_m;
@@ -312,6 +300,18 @@ class PassCounter final : public engine::Observer {
 };
 
 }  // namespace
+
+engine::StrawProperties straw_properties(const CropParameters& c) {
+  engine::StrawProperties p;
+  p.outer_radius_m = c.straw_radius_m;
+  p.wall_m = c.straw_wall_m;
+  p.unit_mass_kg_per_m = c.straw_unit_mass_kg_per_m;
+  p.tensile_modulus_pa = c.straw_tensile_modulus_pa;
+  p.bending_modulus_pa = c.straw_bending_modulus_pa;
+  p.shear_modulus_pa = c.straw_shear_modulus_pa;
+  p.damping_ratio = c.straw_damping_ratio;
+  return p;
+}
 
 bool from_string(std::string_view name, SpreadKind& out) {
   for (auto k : {SpreadKind::none, SpreadKind::uniform, SpreadKind::normal}) {

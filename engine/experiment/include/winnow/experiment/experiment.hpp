@@ -128,6 +128,9 @@ struct ExperimentResult {
   double dt_s = 0.0;
 };
 
+/// The engine's straw properties of a crop set (radius, wall, unit mass, moduli, damping).
+[[nodiscard]] engine::StrawProperties straw_properties(const CropParameters& crop);
+
 /// The experiment's scene before settling: the box (still), the materials and the straw fill laid
 /// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.
 [[nodiscard]] engine::SimulationConfig initial_scene(const ExperimentConfig& config);
