@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Calibrate crop properties to a measured separation curve through `winnow eval` (DESIGN §3.5).
+
+scipy's Nelder–Mead varies the chosen crop fields (in log space, so moduli and lengths stay
+positive); each evaluation is one JSON line to a long-lived `winnow eval` subprocess and one
+result line back. The objective is the RMSE between the measured S(t) and the simulated curve
+interpolated at the measured times (the simulated curve is held at its last value beyond its end).
+
+  examples/calibrate.py examples/measured/synthetic-small.csv \
+      --fit straw_bending_modulus_pa grain_straw_friction --preset small --max-evals 20
+
+Needs a running winnowd on the same domain (scripts/run-main.sh shows how to start one) and
+Debian's python3-scipy. Prints one line per evaluation and the best set as JSON at the end.
+"""
+import argparse
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+from scipy.optimize import minimize
+
+
+def read_curve(path):
+    t, s = [], []
+    with open(path, newline="") as f:
+        for row in csv.reader(f):
+            if not row or row[0].startswith("#"):
+                continue
+            try:
+                t.append(float(row[0]))
+                s.append(float(row[1]))
+            except ValueError:
+                continue  # the header
+    return np.array(t), np.array(s)
+
+
+class Evaluator:
+    """One `winnow eval` process; each call writes a crop set and reads its result line."""
+
+    def __init__(self, winnow, preset, settings_file, domain):
+        cmd = [winnow, "--domain", str(domain), "eval", "--preset", preset]
+        if settings_file:
+            cmd += ["--settings", settings_file]
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+
+    def __call__(self, crop):
+        self.proc.stdin.write(json.dumps(crop) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError("winnow eval ended; is a winnowd running on this domain?")
+        return json.loads(line)
+
+    def close(self):
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("measured", help="CSV t,S of the measured curve")
+    p.add_argument("--fit", nargs="+", default=["straw_bending_modulus_pa", "grain_straw_friction"],
+                   help="crop fields to vary")
+    p.add_argument("--start", nargs="*", type=float, help="start values (default: the preset's)")
+    p.add_argument("--preset", default="small")
+    p.add_argument("--settings", help="JSON file of experiment settings for every evaluation")
+    p.add_argument("--winnow", default="build/release/client/winnow")
+    p.add_argument("--domain", type=int, default=0)
+    p.add_argument("--max-evals", type=int, default=30)
+    args = p.parse_args()
+
+    t_meas, s_meas = read_curve(args.measured)
+    preset = json.loads(subprocess.check_output(
+        ["build/release/runner/winnow-run", "--print-preset", args.preset], text=True))["crop"]
+    start = args.start or [preset[name] for name in args.fit]
+    evaluate = Evaluator(args.winnow, args.preset, args.settings, args.domain)
+    history = []
+
+    def objective(x):
+        crop = {name: float(math.exp(v)) for name, v in zip(args.fit, x)}
+        r = evaluate(crop)
+        if "error" in r or r.get("state") != "done":
+            print(f"rejected {crop}: {r.get('error') or r.get('state')}", file=sys.stderr)
+            return 1.0  # the worst RMSE a fraction can have
+        t_sim = np.array(r["curve"]["t_s"])
+        s_sim = np.array(r["curve"]["fraction"])
+        rmse = float(np.sqrt(np.mean((np.interp(t_meas, t_sim, s_sim) - s_meas) ** 2)))
+        history.append((rmse, crop, r.get("t80_raw_s")))
+        print(json.dumps({"eval": len(history), "rmse": rmse, "t80_raw_s": r.get("t80_raw_s"), "crop": crop}))
+        return rmse
+
+    try:
+        minimize(objective, np.log(start), method="Nelder-Mead",
+                 options={"maxfev": args.max_evals, "xatol": 1e-3, "fatol": 1e-4})
+    finally:
+        evaluate.close()
+    best = min(history, key=lambda h: h[0])
+    print(json.dumps({"best_rmse": best[0], "best_crop": best[1], "t80_raw_s": best[2]}))
+
+
+if __name__ == "__main__":
+    main()
