@@ -5,6 +5,7 @@ add_library(winnow_client STATIC
   src/client_bus.cpp
   src/terminal_plot.cpp
   src/commands.cpp
+  src/compare_command.cpp
 )
 target_include_directories(winnow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(winnow_client PUBLIC winnow::idl winnow::analysis winnow::archive Threads::Threads)

@@ -1,9 +1,13 @@
 # SPDX-License-Identifier: MIT
 # Tiers (STYLE §9), each its own folder and ctest label:
-#   unit        tests/engine, tests/analysis, tests/config: physics and logic, seconds
+#   unit        tests/engine, tests/analysis, tests/config, tests/client: physics and logic, seconds
 #   regression  tests/regression: whole scenes and experiments against stored curves
 #   service     tests/service: real winnowd and winnow processes over loopback DDS
-foreach(tier engine analysis config experiment regression service)
+set(service_tiers client service)
+foreach(tier engine analysis config client experiment regression service)
+  if(NOT WINNOW_BUILD_SERVICE AND tier IN_LIST service_tiers)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/CMakeLists.txt)
     add_subdirectory(${tier})
   endif()

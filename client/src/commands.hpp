@@ -39,6 +39,10 @@ int put_crop_set(const Options& options, const std::string& file);
 int eval(const Options& options, const std::string& preset, const std::string& settings_file, int parallel);
 int sweep(const Options& options, const std::string& design_file, const std::string& output, bool json);
 int analyse(const Options& options, const std::string& sweep_file, const std::string& response, bool json);
+/// A measured curve (CSV t,S) against the archived curves of jobs (or of a sweep's finished runs):
+/// RMSE, maximum deviation, t_0.8 difference per job, and whether it lies inside their envelope.
+int compare(const std::string& measured_file, std::vector<std::string> job_ids, const std::string& sweep_file,
+            const std::string& archive_dir, double tolerance, bool json);
 
 /// Builds a request document from a job file and flags; problems go to `errors`.
 [[nodiscard]] nlohmann::json request_document(const SubmitArgs& args, std::vector<std::string>& errors);

@@ -81,6 +81,17 @@ int main(int argc, char** argv) {
   analyse_cmd->add_option("-r,--response", response, "t80_raw_s, t80_fit_s, a or b");
   analyse_cmd->add_flag("--json", json, "as JSON");
 
+  std::string measured_file, sweep_file, compare_archive = "winnow-archive";
+  std::vector<std::string> compare_ids;
+  double tolerance = 0.0;
+  auto* compare_cmd = app.add_subcommand("compare", "a measured curve (CSV t,S) against archived jobs: RMSE, t_0.8, envelope");
+  compare_cmd->add_option("measured", measured_file, "CSV of t,S (header optional, # comments)")->required();
+  compare_cmd->add_option("job_ids", compare_ids, "archived jobs to compare with");
+  compare_cmd->add_option("--sweep", sweep_file, "take the finished runs of this sweep file");
+  compare_cmd->add_option("--archive", compare_archive, "archive folder (default ./winnow-archive)");
+  compare_cmd->add_option("--tolerance", tolerance, "envelope tolerance in S")->check(CLI::NonNegativeNumber);
+  compare_cmd->add_flag("--json", json, "as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -99,6 +110,7 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return eval(options, preset, settings_file, parallel);
     if (sweep_cmd->parsed()) return sweep(options, design, output, json);
     if (analyse_cmd->parsed()) return analyse(options, design, response, json);
+    if (compare_cmd->parsed()) return compare(measured_file, compare_ids, sweep_file, compare_archive, tolerance, json);
   } catch (const winnow::dds::Error& e) {
     std::cerr << "winnow: DDS error: " << e.what()
               << " (check CYCLONEDDS_URI and the domain id; ids above 232 do not work)\n";

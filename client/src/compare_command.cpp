@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// `winnow compare`: a measured curve (CSV t,S) against archived simulated curves (DESIGN §2.4).
+#include "commands.hpp"
+#include "exit_codes.hpp"
+
+#include "winnow/analysis/comparison.hpp"
+#include "winnow/archive/archive.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace winnow::client {
+
+using nlohmann::json;
+
+namespace {
+
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+}  // namespace
+
+int compare(const std::string& measured_file, std::vector<std::string> job_ids, const std::string& sweep_file,
+            const std::string& archive_dir, double tolerance, bool as_json) {
+  analysis::SampledCurve measured;
+  try {
+    std::ifstream in(measured_file);
+    if (!in) {
+      std::cerr << "winnow compare: cannot open " << measured_file << "\n";
+      return exit_code::usage;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    measured = analysis::parse_curve_csv(text.str());
+  } catch (const std::exception& e) {
+    std::cerr << "winnow compare: " << measured_file << ": " << e.what() << "\n";
+    return exit_code::usage;
+  }
+  if (!sweep_file.empty()) {
+    std::ifstream in(sweep_file);
+    json sweep;
+    try {
+      sweep = json::parse(in);
+      for (const auto& run : sweep.at("runs")) {
+        if (run.value("state", "") == "done") job_ids.push_back(run.at("job_id").get<std::string>());
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "winnow compare: " << sweep_file << " is not a sweep file written by `winnow sweep -o`: " << e.what() << "\n";
+      return exit_code::usage;
+    }
+  }
+  if (job_ids.empty()) {
+    std::cerr << "winnow compare: name at least one job id, or --sweep with finished runs\n";
+    return exit_code::usage;
+  }
+
+  std::vector<analysis::SampledCurve> simulated;
+  json per_job = json::array();
+  for (const auto& id : job_ids) {
+    const auto path = archive::archive_path(archive_dir, id);
+    try {
+      const auto record = archive::read_archive(path);
+      analysis::SampledCurve curve{record.t_s, record.fraction};
+      const auto c = analysis::compare_curves(measured, curve);
+      per_job.push_back({{"job_id", id}, {"rmse", c.rmse}, {"max_abs_deviation", c.max_abs_deviation},
+                         {"t_at_max_deviation_s", c.t_at_max_deviation_s},
+                         {"t80_measured_s", optional_number(c.t80_measured_s)},
+                         {"t80_simulated_s", optional_number(c.t80_simulated_s)},
+                         {"t80_difference_s", optional_number(c.t80_difference_s)},
+                         {"points_outside_simulated_span", c.points_outside_simulated_span}});
+      simulated.push_back(std::move(curve));
+    } catch (const std::exception& e) {
+      std::cerr << "winnow compare: job " << id << ": " << e.what() << " (is " << path.string()
+                << " there? pass --archive <folder>)\n";
+      return exit_code::bus_error;
+    }
+  }
+  const auto envelope = analysis::envelope_check(measured, simulated, tolerance);
+  json out{{"measured", measured_file}, {"jobs", per_job},
+           {"envelope", {{"inside", envelope.inside}, {"fraction_inside", envelope.fraction_inside},
+                         {"points", envelope.points}, {"curves", simulated.size()}, {"tolerance", tolerance}}}};
+  if (envelope.first_outside) {
+    out["envelope"]["first_outside_t_s"] = measured.t_s[*envelope.first_outside];
+  }
+  if (as_json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "job_id,rmse,max_abs_deviation,t80_measured_s,t80_simulated_s,t80_difference_s\n";
+    for (const auto& j : per_job) {
+      std::cout << j["job_id"].get<std::string>() << "," << j["rmse"] << "," << j["max_abs_deviation"] << ","
+                << j["t80_measured_s"] << "," << j["t80_simulated_s"] << "," << j["t80_difference_s"] << "\n";
+    }
+    std::cout << "measured curve " << (envelope.inside ? "inside" : "outside") << " the envelope of "
+              << simulated.size() << " simulated curve(s): " << envelope.points_inside << "/" << envelope.points
+              << " points inside";
+    if (envelope.first_outside) std::cout << ", first outside at t = " << measured.t_s[*envelope.first_outside] << " s";
+    std::cout << "\n";
+  }
+  return exit_code::ok;
+}
+
+}  // namespace winnow::client
