@@ -204,7 +204,12 @@ int main(int argc, char** argv) {
       results.push_back(r);
       loads.push_back(load);
       std::cerr << "  done: (" << r.workload << ") " << r.label << " threads=" << r.threads
-                << (r.ok ? "" : std::string(" FAILED: ") + r.error) << "  [load " << load << "]\n";
+                << (r.ok ? "" : std::string(" FAILED: ") + r.error);
+      if (r.ok) {
+        std::cerr << ": " << si(r.body_steps_per_s_per_core()) << " body-steps/s/core, " << si(r.body_steps_per_cpu_s())
+                  << " per CPU-s, wall " << r.wall_s << " s, mean z " << r.mean_z_m << " m";
+      }
+      std::cerr << "  [load " << load << "]\n";
     }
   };
 
