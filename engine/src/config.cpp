@@ -2,6 +2,7 @@
 #include "winnow/engine/config.hpp"
 
 #include "validation.hpp"
+#include "winnow/engine/contact_law.hpp"
 #include "winnow/engine/straw.hpp"
 
 #include <algorithm>
@@ -33,22 +34,41 @@ std::string vec_text(const Vec3& v) {
 }
 
 // Fastest impact a contact must survive: the box's peak speed plus free fall over its height.
+// The box speed counts even while the oscillation is switched off: a box that stands still for
+// filling and settling is switched to this motion later (Simulation::set_oscillation), and the
+// step chosen at construction must survive it.
 double reference_impact_speed(const SimulationConfig& c) {
   const OscillationSettings& o = c.box.oscillation;
-  const double box_speed = o.enabled ? 2.0 * std::numbers::pi * o.frequency_hz * o.amplitude_m : 0.0;
+  const double box_speed = 2.0 * std::numbers::pi * o.frequency_hz * o.amplitude_m;
   return box_speed + std::sqrt(2.0 * c.gravity_m_per_s2.norm() * c.box.height_m) + 0.5;
 }
 
-// Hertz contact of mass m, radius r (material a) against steel at speed v: 2/ω at the largest
-// overlap (the stiffest moment of the contact).
-double hertz_impact_step(const SimulationConfig& c, double m, double r, Material a, double v) {
+double effective_modulus(const SimulationConfig& c, Material a, Material b) {
   const MaterialProperties& ma = c.contact.materials[static_cast<std::size_t>(a)];
-  const MaterialProperties& mb = c.contact.materials[static_cast<std::size_t>(Material::steel)];
-  const double e_star = 1.0 / ((1.0 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus_pa +
-                               (1.0 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus_pa);
+  const MaterialProperties& mb = c.contact.materials[static_cast<std::size_t>(b)];
+  return 1.0 / ((1.0 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus_pa +
+                (1.0 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus_pa);
+}
+
+// Velocity-Verlet limit factor √(1+ζ²) − ζ of a damped contact of the pair (a, b). The damped
+// Hertz contact has γ_n = c_n √(m* S_n) against the tangent stiffness S_n, so ζ = c_n / 2 at every
+// overlap; the linear one has ζ itself.
+double contact_damping_factor(const SimulationConfig& c, Material a, Material b) {
+  const double e = c.contact.pair(a, b).restitution;
+  if (!(e > 0.0) || !(e < 1.0)) return 1.0;
+  const double zeta = c.contact.normal_model == NormalModel::hertz ? 0.5 * hertz_damping_coefficient(e)
+                                                                   : linear_damping_ratio(e);
+  return std::sqrt(1.0 + zeta * zeta) - zeta;
+}
+
+// Damped Hertz contact of effective mass m and radius r (pair a, b) at closing speed v:
+// 2/ω (√(1+ζ²) − ζ) at the largest overlap of the impact (the stiffest moment of the contact),
+// ω = √(S_n/m), S_n = 2 E* √(r δ).
+double hertz_impact_step(const SimulationConfig& c, double m, double r, Material a, Material b, double v) {
+  const double e_star = effective_modulus(c, a, b);
   const double delta = std::pow(15.0 * m * v * v / (16.0 * e_star * std::sqrt(r)), 0.4);
   const double k = 2.0 * e_star * std::sqrt(r * delta);
-  return 2.0 * std::sqrt(m / k);
+  return 2.0 * std::sqrt(m / k) * contact_damping_factor(c, a, b);
 }
 
 }  // namespace
@@ -84,14 +104,24 @@ CriticalStep critical_step_of_straw(const SimulationConfig& c, const StrawSpec& 
     return {std::numeric_limits<double>::infinity(), ""};
   }
   CriticalStep out{straw_critical_time_step_s(p, l), "the straw's axial and bending springs"};
+  // The light end nodes (half a segment's mass) in contact: against steel (m* = m_end, R* = R)
+  // and against another straw's end node (m* = m_end/2, R* = R/2: the lightest and sharpest pair
+  // a straw takes part in; a grain is heavier than an end node, so grain–straw is softer).
   const double m_end = 0.5 * p.unit_mass_kg_per_m * l;
-  double contact = 0.0;
+  const double r = p.outer_radius_m;
   if (c.contact.normal_model == NormalModel::linear) {
-    contact = std::sqrt(m_end / c.contact.linear_normal_stiffness_n_per_m);
+    const double k = c.contact.linear_normal_stiffness_n_per_m;
+    const double steel = std::sqrt(m_end / k);
+    const double straw = std::sqrt(0.5 * m_end / k);
+    if (steel < out.dt_s) out = {steel, "the contact of a straw's end node with steel"};
+    if (straw < out.dt_s) out = {straw, "the contact of two straws' end nodes"};
   } else {
-    contact = hertz_impact_step(c, m_end, p.outer_radius_m, Material::straw, reference_impact_speed(c));
+    const double v = reference_impact_speed(c);
+    const double steel = hertz_impact_step(c, m_end, r, Material::straw, Material::steel, v);
+    const double straw = hertz_impact_step(c, 0.5 * m_end, 0.5 * r, Material::straw, Material::straw, v);
+    if (steel < out.dt_s) out = {steel, "the contact of a straw's end node with steel"};
+    if (straw < out.dt_s) out = {straw, "the contact of two straws' end nodes"};
   }
-  if (contact < out.dt_s) out = {contact, "the contact of a straw's end node"};
   return out;
 }
 

@@ -13,6 +13,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace winnow::engine {
@@ -138,6 +140,12 @@ struct Simulation::State {
   bool need_rebuild = true;
   std::uint32_t next_sphere_id = 0;
   std::uint32_t next_straw_id = 0;
+  // Smallest radius of any body so far: a body that moves further than this in one step has
+  // run away (a numerical instability), see check_state().
+  double min_radius = std::numeric_limits<double>::infinity();
+  // One two-node straw per distinct (properties, rest length) added so far, to re-check the time
+  // step when the box motion changes (set_oscillation).
+  std::vector<StrawSpec> straw_templates;
 
   // Spheres, in storage order (reordered by cell at each rebuild).
   std::vector<Vec3> sx, sv, sw, sf, st, s_ext, s_build;
@@ -258,6 +266,7 @@ struct Simulation::State {
 
   // ---------------------------------------------------------------- bodies
   void add_sphere(const SphereSpec& s) {
+    min_radius = std::min(min_radius, s.radius_m);
     sx.push_back(s.position);
     if (periodic) wrap(sx.back());
     sv.push_back(s.velocity);
@@ -278,6 +287,8 @@ struct Simulation::State {
 
   void add_straw(const StrawSpec& s) {
     const double l = detail::straw_rest_length_m(s);
+    min_radius = std::min(min_radius, s.properties.outer_radius_m);
+    remember_straw_template(s.properties, l);
     const auto first = static_cast<std::uint32_t>(nx.size());
     const auto count = static_cast<std::uint32_t>(s.nodes.size());
     StrawModel m = make_straw_model(s.properties, l, first, count);
@@ -296,6 +307,21 @@ struct Simulation::State {
       n_fixed.push_back(0);
     }
     index_segments();
+  }
+
+  void remember_straw_template(const StrawProperties& p, double l) {
+    for (const StrawSpec& t : straw_templates) {
+      const StrawProperties& q = t.properties;
+      if (q.outer_radius_m == p.outer_radius_m && q.wall_m == p.wall_m && q.unit_mass_kg_per_m == p.unit_mass_kg_per_m &&
+          q.tensile_modulus_pa == p.tensile_modulus_pa && q.bending_modulus_pa == p.bending_modulus_pa &&
+          q.shear_modulus_pa == p.shear_modulus_pa && q.damping_ratio == p.damping_ratio && t.nodes[1].x() == l) {
+        return;
+      }
+    }
+    StrawSpec t;
+    t.nodes = {Vec3::Zero(), Vec3(l, 0.0, 0.0)};
+    t.properties = p;
+    straw_templates.push_back(std::move(t));
   }
 
   void index_segments() {
@@ -961,20 +987,27 @@ struct Simulation::State {
   }
 
   // ---------------------------------------------------------------- integration
-  double kick_drift(double dt_step) {
+  // First half kick and drift. Returns the largest squared displacement since the last list
+  // build; `ok` = false when some body's half-step velocity is not finite or moves it further
+  // than the smallest body radius in this step.
+  double kick_drift(double dt_step, bool& ok) {
     const double h = 0.5 * dt_step;
     const std::size_t n = sx.size();
     const std::size_t nn = nx.size();
     double max_d2 = 0.0;
     const auto ni = static_cast<std::ptrdiff_t>(n);
     const auto nni = static_cast<std::ptrdiff_t>(nn);
-#pragma omp parallel num_threads(threads) reduction(max : max_d2)
+    const double limit = min_radius / dt_step;
+    const double limit2 = limit * limit;
+    int bad = 0;
+#pragma omp parallel num_threads(threads) reduction(max : max_d2) reduction(| : bad)
     {
 #pragma omp for schedule(static)
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         sv[i] += (h * s_inv_mass[i]) * sf[i];
         sw[i] += (h * s_inv_inertia[i]) * st[i];
+        bad |= !(sv[i].squaredNorm() <= limit2);
         sx[i] += dt_step * sv[i];
         if (periodic) wrap(sx[i]);
         const double d2 = minimum_image(sx[i] - s_build[i]).squaredNorm();
@@ -985,31 +1018,106 @@ struct Simulation::State {
         const auto j = static_cast<std::size_t>(jj);
         if (n_fixed[j]) continue;
         nv[j] += (h * n_inv_mass[j]) * nf[j];
+        bad |= !(nv[j].squaredNorm() <= limit2);
         nx[j] += dt_step * nv[j];
         max_d2 = std::max(max_d2, (nx[j] - n_build[j]).squaredNorm());
       }
     }
+    ok = bad == 0;
     return max_d2;
   }
 
-  void kick(double dt_step) {
+  // Second half kick. Returns false when some body's new velocity is not finite or would carry
+  // it further than the smallest body radius in one step (check_state() says which).
+  [[nodiscard]] bool kick(double dt_step) {
     const double h = 0.5 * dt_step;
     const auto ni = static_cast<std::ptrdiff_t>(sx.size());
     const auto nni = static_cast<std::ptrdiff_t>(nx.size());
-#pragma omp parallel num_threads(threads)
+    const double limit = min_radius / dt_step;
+    const double limit2 = limit * limit;
+    int bad = 0;
+#pragma omp parallel num_threads(threads) reduction(| : bad)
     {
 #pragma omp for schedule(static) nowait
       for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         sv[i] += (h * s_inv_mass[i]) * sf[i];
         sw[i] += (h * s_inv_inertia[i]) * st[i];
+        const double r = s_radius[i];
+        bad |= !(sv[i].squaredNorm() <= limit2 && (r * r) * sw[i].squaredNorm() <= limit2);
       }
 #pragma omp for schedule(static)
       for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
         if (!n_fixed[j]) nv[j] += (h * n_inv_mass[j]) * nf[j];
+        bad |= !(nv[j].squaredNorm() <= limit2);
       }
     }
+    return bad == 0;
+  }
+
+  // Throws std::runtime_error naming the first body whose state is not finite or whose speed
+  // carries it further than the smallest body radius per step (a blow-up: the time step is too
+  // large for some contact or spring). Called when kick() reported a problem.
+  [[noreturn]] void fail_unstable(double dt_step) const {
+    const double limit = min_radius / dt_step;
+    // Appends only (GCC 12 warns falsely about chains of std::string operator+).
+    std::string what;
+    auto add_vec = [&what](const Vec3& v) {
+      what += '(';
+      what += detail::number_text(v.x());
+      what += ", ";
+      what += detail::number_text(v.y());
+      what += ", ";
+      what += detail::number_text(v.z());
+      what += ')';
+    };
+    bool found = false;
+    for (std::size_t i = 0; i < sx.size() && !found; ++i) {
+      const bool finite = sx[i].allFinite() && sv[i].allFinite() && sw[i].allFinite();
+      if (!finite || !(sv[i].norm() <= limit && s_radius[i] * sw[i].norm() <= limit)) {
+        found = true;
+        what += "sphere id ";
+        what += std::to_string(s_id[i]);
+        what += " at ";
+        add_vec(sx[i]);
+        what += " with velocity ";
+        add_vec(sv[i]);
+        what += " m/s, angular velocity ";
+        add_vec(sw[i]);
+        what += " rad/s";
+      }
+    }
+    for (std::size_t k = 0; k < straws.size() && !found; ++k) {
+      const StrawModel& m = straws[k];
+      for (std::uint32_t j = 0; j < m.node_count && !found; ++j) {
+        const std::uint32_t node = m.first_node + j;
+        if (!(nx[node].allFinite() && nv[node].allFinite() && nv[node].norm() <= limit)) {
+          found = true;
+          what += "straw id ";
+          what += std::to_string(straw_id[k]);
+          what += " node ";
+          what += std::to_string(j);
+          what += " at ";
+          add_vec(nx[node]);
+          what += " with velocity ";
+          add_vec(nv[node]);
+          what += " m/s";
+        }
+      }
+    }
+    std::string message = "winnow engine: numerical blow-up at step ";
+    message += std::to_string(steps + 1);
+    message += " (t = ";
+    message += detail::number_text(time + dt_step);
+    message += " s, dt = ";
+    message += detail::number_text(dt_step);
+    message += " s): ";
+    message += what;
+    message += " is not finite or moves more than ";
+    message += detail::number_text(min_radius);
+    message += " m (the smallest body radius) in one step; the time step is too large for some contact or spring";
+    throw std::runtime_error(message);
   }
 
   // Removes and reports bodies below the grating.
@@ -1233,13 +1341,15 @@ Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 void Simulation::step(double dt_s, Observer* observer) {
   State& s = *m_state;
   // First half: v += a dt/2, x += v dt.
-  const double max_d2 = s.kick_drift(dt_s);
+  bool ok = true;
+  const double max_d2 = s.kick_drift(dt_s, ok);
+  if (!ok) s.fail_unstable(dt_s);
   const double t_new = s.time + dt_s;
   // (The box moves with time; in the box frame only its acceleration, used below, matters.)
   const double half_skin = 0.5 * s.skin;
   if (s.need_rebuild || max_d2 > half_skin * half_skin) s.rebuild();
   s.compute_forces(t_new, dt_s);
-  s.kick(dt_s);
+  if (!s.kick(dt_s)) s.fail_unstable(dt_s);
   s.time = t_new;
   ++s.steps;
   s.remove_passed(observer);
@@ -1315,8 +1425,32 @@ std::vector<std::uint32_t> Simulation::add_straws(std::span<const StrawSpec> str
 }
 
 void Simulation::set_oscillation(const OscillationSettings& oscillation) {
-  m_state->box.set_oscillation(oscillation, m_state->time);
-  m_state->config.box.oscillation = oscillation;
+  State& s = *m_state;
+  // The new motion changes the impact speeds the time step must survive (config.hpp).
+  SimulationConfig check = s.config;
+  check.box.oscillation = oscillation;
+  check.integration.dt_s = s.dt;
+  std::vector<ConfigError> errors;
+  if (!(oscillation.amplitude_m >= 0.0) || !std::isfinite(oscillation.amplitude_m)) {
+    errors.push_back({"box.oscillation.amplitude_m", detail::number_text(oscillation.amplitude_m), ">= 0"});
+  }
+  if (!(oscillation.frequency_hz >= 0.0) || !std::isfinite(oscillation.frequency_hz)) {
+    errors.push_back({"box.oscillation.frequency_hz", detail::number_text(oscillation.frequency_hz), ">= 0"});
+  }
+  if (!std::isfinite(oscillation.phase_rad)) {
+    errors.push_back({"box.oscillation.phase_rad", detail::number_text(oscillation.phase_rad), "finite"});
+  }
+  if (errors.empty()) {
+    detail::CriticalStep worst{std::numeric_limits<double>::infinity(), ""};
+    for (const StrawSpec& t : s.straw_templates) {
+      const auto cs = detail::critical_step_of_straw(check, t);
+      if (cs.dt_s < worst.dt_s) worst = cs;
+    }
+    detail::check_time_step(check, worst, errors);
+  }
+  if (!errors.empty()) throw InvalidConfig(std::move(errors));
+  s.box.set_oscillation(oscillation, s.time);
+  s.config.box.oscillation = oscillation;
 }
 
 double Simulation::time_s() const { return m_state->time; }

@@ -10,6 +10,7 @@ set(_winnow_engine_tests
   determinism_test
   config_test
   bending_test_test
+  stability_test
 )
 foreach(_t IN LISTS _winnow_engine_tests)
   add_executable(engine_${_t} ${_t}.cpp)

@@ -166,10 +166,17 @@ class InvalidConfig : public std::exception {
 
 /// The largest stable time step of this configuration (before the safety factor), the smallest of:
 ///   spheres, Hertz: the Rayleigh time π r √(ρ/G) / (0.1631 ν + 0.8766) (ρ from mass and radius);
-///   spheres and straw end nodes, linear: √(m / k_n);
-///   straw end nodes, Hertz: 2/ω at the deepest overlap of an impact on steel at the reference
-///     speed v = 2π f A + √(2 |g| H) + 0.5 m/s (box speed plus a fall through the box height);
+///   spheres, linear: √(m / k_n);
+///   straw end nodes (mass m_e = ML l/2), linear: √(m_e / k_n) against steel, √(m_e / (2 k_n))
+///     against another straw's end node;
+///   straw end nodes, Hertz: 2/ω (√(1+ζ²) − ζ) at the deepest overlap of an impact at the
+///     reference speed v = 2π f A + √(2 |g| H) + 0.5 m/s (box speed plus a fall through the box
+///     height; the box speed counts even while box.oscillation is disabled, since a still box is
+///     switched to that motion later), ζ = c_n/2 the pair's damping ratio (contact_law.hpp), for
+///     an end node on steel (m* = m_e, R* = R) and two end nodes (m* = m_e/2, R* = R/2);
 ///   straw springs: 2/ω_max (√(1+ζ²) − ζ) with ω_max = max(2√(k_e/m), 4√(k_b/m)/l) (straw.hpp).
+/// The safety factor (integration.dt_safety_factor, 0.5) covers the rest: a node in several
+/// contacts at once, or a contact on top of the straw's own springs.
 /// +infinity for a configuration without bodies.
 [[nodiscard]] double critical_time_step_s(const SimulationConfig& config);
 

@@ -52,6 +52,10 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   /// Advances one step of dt_s (must not exceed the validated stable step).
+  /// Throws std::runtime_error naming the body, the step and the time when some body's state
+  /// stops being finite or its speed would carry it further than the smallest body radius in one
+  /// step (a numerical blow-up: such a body is never reported passed). The simulation is then
+  /// left in its failed state and must not be stepped on.
   void step(double dt_s, Observer* observer = nullptr);
   /// Advances `steps` steps of the configured dt; stops early (between steps) when stop is requested.
   /// Returns the number of steps done.
@@ -64,6 +68,8 @@ class Simulation {
 
   /// Switches the box motion (e.g. still while settling, oscillating while agitating).
   /// The phase is relative to the current time: z = A sin(2π f (t − t_now) + phase).
+  /// Throws InvalidConfig (integration.dt_s) when the time step is too large for the impacts of
+  /// the new motion (critical_time_step_s, config.hpp), or for a negative amplitude or frequency.
   void set_oscillation(const OscillationSettings& oscillation);
 
   [[nodiscard]] double time_s() const;
