@@ -480,7 +480,7 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
   }
   if (candidates.contains(id)) return;
   if (claims.finished(id)) {
-    log->debug("job {} was finished by server {}: not run again", id, claims.holder(id)->server_id);
+    log->info("job {} was finished by server {}; not running it", id, claims.holder(id)->server_id);
     return;
   }
   if (journal.contains(id) || fs::exists(archive::archive_path(config.archive_dir, id))) {

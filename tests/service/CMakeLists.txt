@@ -17,6 +17,9 @@ set(_service_tests
   load:110
   sweep:111
   crop_set:112
+  share_work:120
+  takeover:121
+  late_joiner:122
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

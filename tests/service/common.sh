@@ -43,3 +43,52 @@ wait_state() {
 
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status"; }
 hwm_kb() { awk '/VmHWM/ {print $2}' "/proc/$1/status"; }
+
+# Work-sharing tests: a 2 s participant lease, so a killed server's claims lapse in about 2 s
+# (README "Several servers on one domain"). Appended to the loopback configuration.
+short_lease() {
+  export CYCLONEDDS_URI="${CYCLONEDDS_URI:+$CYCLONEDDS_URI,}<CycloneDDS><Domain Id=\"any\"><Discovery><LeaseDuration>2s</LeaseDuration></Discovery></Domain></CycloneDDS>"
+}
+# wait_log FILE PATTERN COUNT [timeout s]: until grep -c PATTERN FILE ≥ COUNT
+wait_log() {
+  local file=$1 pattern=$2 want=$3 timeout=${4:-30} start=$SECONDS
+  while ((SECONDS - start < timeout)); do
+    local n
+    n=$(grep -c -- "$pattern" "$file" 2>/dev/null) || true
+    ((${n:-0} >= want)) && return 0
+    sleep 0.1
+  done
+  fail "$file: fewer than $want lines matching '$pattern' after ${timeout}s"
+}
+# wait_peers A B…: until every named server's log says it sees each of the others
+wait_peers() {
+  local a b
+  for a in "$@"; do for b in "$@"; do
+    [[ $a == "$b" ]] || wait_log "$work/$a/winnowd.log" "sees server $b" 1 20
+  done; done
+}
+# job_lines PREFIX N [duration s]: N eval lines, job ids PREFIX-1…PREFIX-N, the tiny experiment
+job_lines() {
+  python3 - "$tiny" "$1" "$2" "${3:-0.3}" <<'PY'
+import json, sys
+tiny, prefix, n, duration = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
+doc = json.load(open(tiny))
+for i in range(1, n + 1):
+    line = dict(doc, job_id=f"{prefix}-{i}")
+    line["settings"] = dict(doc["settings"], duration_s=duration)
+    print(json.dumps(line))
+PY
+}
+# runs ID SERVER…: how many times the servers' logs say the job started
+runs() {
+  local id=$1 total=0 n; shift
+  for s in "$@"; do n=$(grep -c "running job $id (" "$work/$s/winnowd.log" || true); total=$((total + n)); done
+  echo "$total"
+}
+# archives ID SERVER…: how many archives of the job the servers hold
+archives() {
+  local id=$1; shift
+  local total=0 s
+  for s in "$@"; do [[ -f $work/$s/$id.h5 ]] && total=$((total + 1)); done
+  echo "$total"
+}
