@@ -506,6 +506,15 @@ struct Simulation::State {
     out.gg_a->clear();
     out.gg_b->clear();
     if (ns == 0) return;
+    // Bounding sphere of each segment's capsule about its midpoint (half length + radius): a
+    // candidate whose bounding spheres are further apart than the skin cannot pass the exact
+    // capsule test, so it is rejected before the closest-point computation (same lists).
+    std::vector<double> bound(ns);
+    for (std::size_t g = 0; g < ns; ++g) {
+      const std::uint32_t a = seg_node[g];
+      bound[g] = 0.5 * (nx[a + 1] - nx[a]).norm() + straws[seg_straw[g]].radius_m;
+    }
+    constexpr double bound_margin = 1.0 + 1e-9;  // keep borderline pairs for the exact test
     const std::vector<std::uint32_t>& gitems = ggrid.items();
     for (std::size_t i = 0; i < n; ++i) {
       const int nc = ggrid.neighbour_cells(ggrid.cell_of(sx[i]), cells);
@@ -514,6 +523,8 @@ struct Simulation::State {
         const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
         for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
           const std::uint32_t g = gitems[k];
+          const double far = (s_radius[i] + bound[g] + skin) * bound_margin;
+          if (minimum_image(sx[i] - mids[g]).squaredNorm() > far * far) continue;
           if (sphere_segment_near(i, g)) out.sg_seg->push_back(g);
         }
       }
@@ -527,7 +538,10 @@ struct Simulation::State {
         const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
         for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
           const std::uint32_t h = gitems[k];
-          if (h > g && segment_pair_near(g, h)) out.gg_b->push_back(h);
+          if (h <= g) continue;
+          const double far = (bound[g] + bound[h] + skin) * bound_margin;
+          if (minimum_image(mids[g] - mids[h]).squaredNorm() > far * far) continue;
+          if (segment_pair_near(g, h)) out.gg_b->push_back(h);
         }
       }
       std::sort(out.gg_b->begin() + static_cast<std::ptrdiff_t>(row_begin), out.gg_b->end());
