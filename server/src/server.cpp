@@ -793,7 +793,7 @@ void Server::Impl::elect() {
     write_claim(id, ClaimState::owner, c.round, c.load);
     std::string note;
     if (!c.last_owner.empty()) {
-      note = "taken over from server " + c.last_owner + " (round " + std::to_string(c.round) + ")";
+      note = "taken over from server " + c.last_owner;
     } else if (c.in_journal) {
       note = "resumed after a server restart";
     }

@@ -5,6 +5,13 @@ add_executable(service_probe service_probe.cpp)
 target_link_libraries(service_probe PRIVATE winnow::idl hdf5::hdf5)
 winnow_target_defaults(service_probe)
 
+# The election rules alone (no DDS, no processes).
+add_executable(claim_book_test claim_book_test.cpp)
+target_link_libraries(claim_book_test PRIVATE winnow::server)
+winnow_target_defaults(claim_book_test)
+add_test(NAME service_claim_book COMMAND claim_book_test)
+set_tests_properties(service_claim_book PROPERTIES LABELS "service" TIMEOUT 30)
+
 set(_service_tests
   roundtrip:101
   cancel:102
