@@ -11,7 +11,7 @@ start_server s1 --workers 1; pid[s1]=$server_pid
 start_server s2 --workers 1; pid[s2]=$server_pid
 wait_peers s1 s2
 n=4
-job_lines takeover "$n" 0.3 >"$work/jobs.jsonl"
+job_lines takeover "$n" 0.4 >"$work/jobs.jsonl"
 # eval keeps its requests on the bus until every result is in (the client stays alive).
 client --timeout 30 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
 evaluator=$!
@@ -21,12 +21,16 @@ wait_log "$work/s2/winnowd.log" "running job takeover-" 1 30
 # the victim: the server that owns more jobs (with one worker it has one running, one not started)
 owned() { grep -c "accepted job takeover-" "$work/$1/winnowd.log" || true; }
 if (($(owned s1) >= $(owned s2))); then victim=s1 survivor=s2; else victim=s2 survivor=s1; fi
-mapfile -t victim_jobs < <(grep -o "accepted job takeover-[0-9]*" "$work/$victim/winnowd.log" | awk '{print $3}')
-((${#victim_jobs[@]} >= 2)) || fail "$victim owns ${#victim_jobs[@]} job(s), expected ≥ 2"
 running=$(grep -o "running job takeover-[0-9]*" "$work/$victim/winnowd.log" | tail -1 | awk '{print $3}')
-grep -q "job $running done" "$work/$victim/winnowd.log" && fail "job $running finished before the kill (too fast for this test)"
 kill -KILL "${pid[$victim]}"; wait "${pid[$victim]}" 2>/dev/null || true
 killed_at=$(date '+%Y-%m-%d %H:%M:%S.%N')
+# its unfinished jobs: the running one and at least one never started
+victim_jobs=()
+for id in $(grep -o "accepted job takeover-[0-9]*" "$work/$victim/winnowd.log" | awk '{print $3}'); do
+  grep -q "job $id done" "$work/$victim/winnowd.log" || victim_jobs+=("$id")
+done
+((${#victim_jobs[@]} >= 2)) || fail "$victim had ${#victim_jobs[@]} unfinished job(s) when killed, expected ≥ 2 (too fast for this test?)"
+grep -q "job $running done" "$work/$victim/winnowd.log" && fail "job $running finished before the kill (too fast for this test)"
 note "killed $victim while it ran $running and owned ${victim_jobs[*]}"
 wait "$evaluator" || fail "eval exit $?: $(cat "$work/eval.err")"
 [[ $(jq -r .state "$work/results.jsonl" | grep -c '^done$') == "$n" ]] || fail "not every job done: $(cat "$work/results.jsonl")"

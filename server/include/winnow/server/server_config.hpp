@@ -32,8 +32,8 @@ struct ServerConfig {
   std::size_t max_queue = 10000;      ///< queued jobs beyond this are rejected
   double max_simulated_s = 600.0;     ///< settle + agitation + duration of one job
   double max_bodies = 200000.0;       ///< estimated grains + straws of one job
-  bool share_work = true;             ///< claim jobs through JobClaim when several servers share a domain
-  double claim_settle_s = 0.3;        ///< wait after claiming before running (claims of others arrive)
+  bool share_work = true;             ///< elect one owner per job through JobClaim (README "Several servers on one domain")
+  double claim_settle_s = 0.3;        ///< a bid is decided this long after it is written (the others' bids arrive)
 
   [[nodiscard]] std::filesystem::path resolved_journal_path() const;
   [[nodiscard]] std::filesystem::path resolved_log_file() const;
