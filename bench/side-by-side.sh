@@ -30,7 +30,7 @@ anchors() {
   echo "# side-by-side $(date -Is) on $(hostname), $(nproc) CPUs"
   anchors
   echo "== winnow-bench $*   [before: $(uptime)]"
-  "$build/bench/winnow-bench" --json "$out/winnow-bench.json" "$@"
+  "$build/bench/winnow-bench" --json "$out/winnow-bench.json" "$@" || echo "winnow-bench exited with $?"
   echo "   [after: $(uptime)]"
   anchors
 } 2>&1 | tee "$log"

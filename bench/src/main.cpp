@@ -343,10 +343,17 @@ int main(int argc, char** argv) {
       if (rs.size() < 2) continue;
       const double small = 1e9 / rs.front()->body_steps_per_s_per_core();
       const double large = 1e9 / rs.back()->body_steps_per_s_per_core();
-      std::printf("  (%c) thr=%d: %llu bodies %.1f ns -> %llu bodies %.1f ns: x%.2f %s\n", w, t,
+      std::printf("  (%c) thr=%d, wall: %llu bodies %.1f ns -> %llu bodies %.1f ns: x%.2f %s\n", w, t,
                   static_cast<unsigned long long>(rs.front()->bodies()), small,
                   static_cast<unsigned long long>(rs.back()->bodies()), large, large / small,
                   large / small <= 1.5 ? "(within 1.5x)" : "(MISSES 1.5x)");
+      // CPU time per body-step: the figure a loaded machine disturbs least (one thread).
+      const double small_cpu = 1e9 / rs.front()->body_steps_per_cpu_s();
+      const double large_cpu = 1e9 / rs.back()->body_steps_per_cpu_s();
+      std::printf("  (%c) thr=%d, CPU:  %llu bodies %.1f ns -> %llu bodies %.1f ns: x%.2f %s\n", w, t,
+                  static_cast<unsigned long long>(rs.front()->bodies()), small_cpu,
+                  static_cast<unsigned long long>(rs.back()->bodies()), large_cpu, large_cpu / small_cpu,
+                  large_cpu / small_cpu <= 1.5 ? "(within 1.5x)" : "(MISSES 1.5x)");
     }
     for (const auto& r2 : results) {
       if (!r2.ok || r2.workload != w || r2.threads != 2) continue;
