@@ -790,6 +790,12 @@ void Server::Impl::elect() {
   for (const auto& id : won) {
     auto node = candidates.extract(id);
     Candidate& c = node.mapped();
+    if (queue.size() >= config.max_queue) {
+      write_claim(id, ClaimState::done, c.round, c.load);  // elected, so the verdict is ours to give
+      reject(id, "server " + config.server_id + " queue is full (" + std::to_string(config.max_queue) +
+                     " jobs); submit later");
+      continue;
+    }
     write_claim(id, ClaimState::owner, c.round, c.load);
     std::string note;
     if (!c.last_owner.empty()) {
