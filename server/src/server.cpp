@@ -264,6 +264,9 @@ struct Server::Impl {
   void hand_over(const std::shared_ptr<Job>& job, const std::string& holder);
   void write_claim(const std::string& id, ClaimState claim_state, std::uint32_t round, std::int64_t load);
   [[nodiscard]] std::int64_t load_milli() const;
+  /// Takes a job we no longer own out of our transient-local status history (late readers must
+  /// not get our stale status next to the owner's).
+  void unregister_status(const std::string& id);
 
   // --- publishing
   void publish_status(const std::string& id, msg::JobState job_state, const std::string& reason,
@@ -714,6 +717,12 @@ void Server::Impl::write_claim(const std::string& id, ClaimState claim_state, st
   }
 }
 
+void Server::Impl::unregister_status(const std::string& id) {
+  msg::JobStatus status{};
+  status.job_id = mutable_text(id);
+  (void)dds_unregister_instance(status_writer.handle(), &status);
+}
+
 std::int64_t Server::Impl::load_milli() const {
   std::int64_t bidding = 0;
   for (const auto& [id, candidate] : candidates) bidding += candidate.bidding ? 1 : 0;
@@ -865,10 +874,7 @@ void Server::Impl::hand_over(const std::shared_ptr<Job>& job, const std::string&
   } else {
     job->stop.request_stop();  // the worker journals it and publishes nothing
   }
-  // Our status of it is stale: take it out of our transient-local history.
-  msg::JobStatus status{};
-  status.job_id = mutable_text(job->id);
-  (void)dds_unregister_instance(status_writer.handle(), &status);
+  unregister_status(job->id);
   Candidate c;
   try {
     c.request = json::parse(job->request_json);
@@ -911,9 +917,11 @@ void Server::Impl::run_one(const std::shared_ptr<Job>& job) {
    public:
     BusSink(Impl& server, const Job& job) : m_server(server), m_job(job) {}
     void on_progress(const ProgressReport& report) override {
+      if (m_job.stop_reason == StopReason::handover) return;  // another server speaks for it now
       m_server.publish_status(m_job.id, winnow_msg_JOB_RUNNING, "", &report, m_job.attempt);
     }
     void on_points(std::uint32_t first_index, std::span<const double> t, std::span<const double> s) override {
+      if (m_job.stop_reason == StopReason::handover) return;
       m_server.publish_points(m_job.id, first_index, t, s);
     }
 
@@ -928,6 +936,7 @@ void Server::Impl::run_one(const std::shared_ptr<Job>& job) {
       if (job->stop_reason == StopReason::handover) {
         // Another server holds the job (README "conflicts"): it publishes; we say nothing more.
         journal.set_state(job->id, "handed_over", job->cancel_reason);
+        unregister_status(job->id);  // a progress report may have raced hand_over()'s
         log->info("job {} stopped after {:.2f} s: {}", job->id, outcome.record.wall_s, job->cancel_reason);
       } else if (job->stop_reason == StopReason::shutdown) {
         const std::string why = config.share_work

@@ -27,6 +27,7 @@ set(_service_tests
   share_work:120
   takeover:121
   late_joiner:122
+  stall:123
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
