@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
 
 namespace winnow::experiment {
@@ -62,7 +64,7 @@ const ExperimentResult& small_result() {
   return result;
 }
 
-TEST(SmallExperiment, CurveStartsAtZeroNeverDecreasesAndEndsAboveNinety) {
+void check_starts_at_zero_never_decreases_ends_above_ninety() {
   const auto& r = small_result();
   ASSERT_GT(r.curve.size(), 10u);
   EXPECT_EQ(r.curve.front().t_s, 0.0);
@@ -77,7 +79,7 @@ TEST(SmallExperiment, CurveStartsAtZeroNeverDecreasesAndEndsAboveNinety) {
   EXPECT_GT(r.straw_count, 50u);
 }
 
-TEST(SmallExperiment, CurveIsSigmoidalAndTheWeibullModelFitsIt) {
+void check_sigmoidal_and_fitted_by_weibull() {
   const auto c = curve_of(small_result());
   const auto fit = analysis::fit_curve(c.t, c.s, analysis::CurveModel::weibull);
   ASSERT_TRUE(fit.converged) << fit.message;
@@ -91,11 +93,74 @@ TEST(SmallExperiment, CurveIsSigmoidalAndTheWeibullModelFitsIt) {
   EXPECT_NEAR(*fit.t80_fit_s, *t80_raw, 0.10 * *t80_raw);  // the bound: fit and raw agree within 10 %
 }
 
-TEST(SmallExperiment, NoGrainPassesBeforeItCanHaveFallen) {
-  // A kernel released at rest above the bed needs at least the free-fall time over the bed
-  // height to reach the grating; nothing may be counted before.
+void check_no_grain_passes_before_it_can_have_fallen() {
+  // A kernel released at rest above the bed falls at least a straw diameter (4 mm), the bar height
+  // (3 mm) and its own diameter (4 mm) before it counts: 11 mm of free fall take 47 ms, so no
+  // sample before 0.047 s may show any separated grain (box motion aside, which is ±1 mm there).
   const auto& r = small_result();
-  EXPECT_EQ(r.curve[1].fraction, 0.0);
+  for (const auto& p : r.curve) {
+    if (p.t_s < 0.047) EXPECT_EQ(p.fraction, 0.0) << "at t = " << p.t_s;
+  }
+}
+
+void check_close_to_the_stored_curve() {
+  // data/small_seed1.csv is this run recorded at commit 6964a4e. With the same compiler and engine
+  // the curve is the same bit for bit; a change of engine or compiler that alters rounding gives,
+  // through the chaos of a granular bed, a curve as different as another seed's. Two seeds of the
+  // small preset differ by RMSE 0.09 (max 0.21), so 0.15 flags a change of physics, not of rounding.
+  std::ifstream in(std::string(WINNOW_SOURCE_DIR) + "/tests/regression/data/small_seed1.csv");
+  ASSERT_TRUE(in);
+  std::vector<double> stored;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    stored.push_back(std::stod(line.substr(line.find(',') + 1)));
+  }
+  const auto& r = small_result();
+  ASSERT_EQ(r.curve.size(), stored.size());
+  double sum = 0.0;
+  std::size_t identical = 0;
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    sum += std::pow(r.curve[i].fraction - stored[i], 2);
+    identical += r.curve[i].fraction == stored[i] ? 1 : 0;
+  }
+  const double rmse = std::sqrt(sum / static_cast<double>(stored.size()));
+  EXPECT_LT(rmse, 0.15);
+  ::testing::Test::RecordProperty("identical_points", static_cast<int>(identical));
+}
+
+// One run of the small preset serves every check (each ctest test is its own process).
+TEST(SmallExperiment, IsAProperSeparationCurve) {
+  check_starts_at_zero_never_decreases_ends_above_ninety();
+  check_sigmoidal_and_fitted_by_weibull();
+  check_no_grain_passes_before_it_can_have_fallen();
+  check_close_to_the_stored_curve();
+}
+
+TEST(Experiment, HalfTheStrawAreaDensitySeparatesFaster) {
+  // The paper's qualitative result (DESIGN §2.3 step 6). One run is noisy: over seeds the small
+  // preset's t_0.8 spreads by about ±0.15 s around 2.3 s, while halving the bed shortens it by far
+  // more than that, so the means of three seeds each separate cleanly (and three is what the
+  // test's time allows). Runs stop at S = 0.9: only t_0.8 is needed.
+  auto t80 = [](double density, std::uint64_t seed) {
+    auto config = *preset("small");
+    config.settings.straw_area_density_kg_per_m2 = density;
+    config.settings.seed = seed;
+    config.settings.stop_fraction = 0.9;
+    const auto c = curve_of(run(config));
+    const auto t = analysis::crossing_time(c.t, c.s, 0.8);
+    EXPECT_TRUE(t.has_value()) << "density " << density << " seed " << seed << " never reached 0.8";
+    return t.value_or(std::numeric_limits<double>::infinity());
+  };
+  const double full = preset("small")->settings.straw_area_density_kg_per_m2;
+  double sum_full = 0.0, sum_half = 0.0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    sum_full += t80(full, seed);
+    sum_half += t80(0.5 * full, seed);
+  }
+  EXPECT_LT(sum_half / 3.0, sum_full / 3.0);
+  RecordProperty("t80_full_mean_s", std::to_string(sum_full / 3.0));
+  RecordProperty("t80_half_mean_s", std::to_string(sum_half / 3.0));
 }
 
 TEST(Experiment, SameSeedSameThreadsGivesTheSameCurveBitForBit) {

@@ -444,18 +444,23 @@ std::vector<std::string> preset_names() { return {"default", "small"}; }
 std::optional<ExperimentConfig> preset(std::string_view name) {
   if (name == "default") return ExperimentConfig{};
   if (name == "small") {
-    // A 0.1 m box with shorter, coarser straw, a thinner bed and a shorter run: the same physics
-    // at a size that runs in well under a minute on one core (demonstrations and tests).
+    // A 0.1 m box with shorter, coarser straw (3 segments of 27 mm), a thinner bed, softer contacts
+    // (E = 1e7 Pa, the soft end of DEM practice) and a shorter run: the same experiment at a size
+    // that runs in under a minute on one core (demonstrations and tests).
     ExperimentConfig c;
     c.crop.straw_length_m = 0.08;
-    c.crop.straw_segments = 4;
+    c.crop.straw_segments = 3;
+    c.crop.straw_tensile_modulus_pa = 1.0e7;
+    c.crop.grain_youngs_modulus_pa = 1.0e7;
+    c.crop.straw_youngs_modulus_pa = 1.0e7;
+    c.crop.steel_youngs_modulus_pa = 1.0e7;
     c.settings.box_length_x_m = 0.10;
     c.settings.box_length_y_m = 0.10;
     c.settings.box_height_m = 0.20;
-    c.settings.straw_area_density_kg_per_m2 = 0.75;
-    c.settings.grain_area_density_kg_per_m2 = 0.4;
-    c.settings.settle_s = 0.3;
-    c.settings.agitation_s = 0.6;
+    c.settings.straw_area_density_kg_per_m2 = 0.5;
+    c.settings.grain_area_density_kg_per_m2 = 0.6;
+    c.settings.settle_s = 0.2;
+    c.settings.agitation_s = 0.4;
     c.settings.duration_s = 4.0;
     return c;
   }
