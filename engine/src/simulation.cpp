@@ -1392,24 +1392,38 @@ std::uint64_t Simulation::run(std::uint64_t steps, Observer& observer, std::stop
   return done;
 }
 
-std::vector<std::uint32_t> Simulation::add_spheres(std::span<const SphereSpec> spheres) {
-  State& s = *m_state;
+namespace {
+
+// Validates new bodies like the initial ones (each against the current time step), then adds them.
+template <class Spec, class Validate, class CriticalStepOf, class Add>
+std::vector<std::uint32_t> add_bodies(const SimulationConfig& config, double dt, std::span<const Spec> bodies,
+                                      const char* kind, Validate validate, CriticalStepOf critical_step_of, Add add) {
   std::vector<ConfigError> errors;
   detail::CriticalStep worst{std::numeric_limits<double>::infinity(), ""};
-  for (std::size_t i = 0; i < spheres.size(); ++i) {
-    detail::validate_sphere(s.config, spheres[i], "spheres[" + std::to_string(i) + "]", errors);
-    const auto cs = detail::critical_step_of_sphere(s.config, spheres[i]);
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    validate(config, bodies[i], std::string(kind) + "[" + std::to_string(i) + "]", errors);
+    const auto cs = critical_step_of(config, bodies[i]);
     if (cs.dt_s < worst.dt_s) worst = cs;
   }
-  SimulationConfig check = s.config;
-  check.integration.dt_s = s.dt;
+  SimulationConfig check = config;
+  check.integration.dt_s = dt;
   detail::check_time_step(check, worst, errors);
   if (!errors.empty()) throw InvalidConfig(std::move(errors));
   std::vector<std::uint32_t> ids;
-  for (const SphereSpec& sp : spheres) {
-    ids.push_back(s.next_sphere_id);
-    s.add_sphere(sp);
-  }
+  for (const Spec& body : bodies) ids.push_back(add(body));
+  return ids;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> Simulation::add_spheres(std::span<const SphereSpec> spheres) {
+  State& s = *m_state;
+  auto ids = add_bodies(s.config, s.dt, spheres, "spheres", detail::validate_sphere, detail::critical_step_of_sphere,
+                        [&s](const SphereSpec& sp) {
+                          const auto id = s.next_sphere_id;
+                          s.add_sphere(sp);
+                          return id;
+                        });
   s.rebuild();
   s.compute_forces(s.time, 0.0);
   return ids;
@@ -1417,22 +1431,12 @@ std::vector<std::uint32_t> Simulation::add_spheres(std::span<const SphereSpec> s
 
 std::vector<std::uint32_t> Simulation::add_straws(std::span<const StrawSpec> straws) {
   State& s = *m_state;
-  std::vector<ConfigError> errors;
-  detail::CriticalStep worst{std::numeric_limits<double>::infinity(), ""};
-  for (std::size_t i = 0; i < straws.size(); ++i) {
-    detail::validate_straw(s.config, straws[i], "straws[" + std::to_string(i) + "]", errors);
-    const auto cs = detail::critical_step_of_straw(s.config, straws[i]);
-    if (cs.dt_s < worst.dt_s) worst = cs;
-  }
-  SimulationConfig check = s.config;
-  check.integration.dt_s = s.dt;
-  detail::check_time_step(check, worst, errors);
-  if (!errors.empty()) throw InvalidConfig(std::move(errors));
-  std::vector<std::uint32_t> ids;
-  for (const StrawSpec& st : straws) {
-    ids.push_back(s.next_straw_id);
-    s.add_straw(st);
-  }
+  auto ids = add_bodies(s.config, s.dt, straws, "straws", detail::validate_straw, detail::critical_step_of_straw,
+                        [&s](const StrawSpec& st) {
+                          const auto id = s.next_straw_id;
+                          s.add_straw(st);
+                          return id;
+                        });
   s.rebuild();
   s.compute_forces(s.time, 0.0);
   return ids;

@@ -97,15 +97,8 @@ archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<
   fit.t50_fit_s = fit.t80_fit_s = fit.t90_fit_s = fit.t80_raw_s = nan;
   try {
     fit.t80_raw_s = or_nan(analysis::crossing_time(t_s, fraction, 0.8));
-    // t = 0 with S = 0 carries no information for the Weibull model and t^b is singular there.
-    std::vector<double> t, s;
-    for (std::size_t i = 0; i < t_s.size(); ++i) {
-      if (t_s[i] > 0.0) {
-        t.push_back(t_s[i]);
-        s.push_back(fraction[i]);
-      }
-    }
-    const analysis::CurveFit f = analysis::fit_curve(t, s, analysis::CurveModel::weibull);
+    // The whole curve, as winnow-run fits it: fit_curve handles t = 0 (S = 0, zero derivatives).
+    const analysis::CurveFit f = analysis::fit_curve(t_s, fraction, analysis::CurveModel::weibull);
     fit.a = f.a;
     fit.b = f.b;
     fit.a_stderr = f.a_stderr;
