@@ -11,13 +11,7 @@ ClientBus::ClientBus(const Options& options)
         msg::use_loopback_unless_configured();
         return options.domain_id;
       }()),
-      crop_set_topic(participant, msg::crop_set_qos()),
-      request_topic(participant, msg::request_qos()),
-      cancel_topic(participant, msg::cancel_qos()),
-      status_topic(participant, msg::status_qos()),
-      sample_topic(participant, msg::sample_qos()),
-      result_topic(participant, msg::result_qos()),
-      info_topic(participant, msg::server_info_qos()),
+      topics(participant),
       wake(participant),
       waitset(participant),
       m_options(options) {

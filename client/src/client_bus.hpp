@@ -24,13 +24,7 @@ class ClientBus {
   explicit ClientBus(const Options& options);
 
   dds::DomainParticipant participant;
-  dds::Topic<msg::CropParameterSet> crop_set_topic;
-  dds::Topic<msg::JobRequest> request_topic;
-  dds::Topic<msg::JobCancel> cancel_topic;
-  dds::Topic<msg::JobStatus> status_topic;
-  dds::Topic<msg::SeparationSample> sample_topic;
-  dds::Topic<msg::JobResult> result_topic;
-  dds::Topic<msg::ServerInfo> info_topic;
+  msg::Topics topics;
   dds::GuardCondition wake;
   dds::WaitSet waitset;
 

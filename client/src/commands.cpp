@@ -192,11 +192,11 @@ int submit(const Options& options, const SubmitArgs& args) {
     const int rc = put_crop_set(options, args.crop_file);
     if (rc != exit_code::ok) return rc;
   }
-  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.status_topic, msg::status_qos());
-  dds::DataReader<msg::JobResult> results(bus.participant, bus.result_topic, msg::result_qos());
+  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
+  dds::DataReader<msg::JobResult> results(bus.participant, bus.topics.result, msg::result_qos());
   bus.watch(statuses);
   bus.watch(results);
-  dds::DataWriter<msg::JobRequest> writer(bus.participant, bus.request_topic, msg::request_qos());
+  dds::DataWriter<msg::JobRequest> writer(bus.participant, bus.topics.request, msg::request_qos());
   if (!bus.wait_for_reader(writer, bus.deadline(options.timeout_s))) {
     say_no_server(options);
     return exit_code::no_answer;
@@ -260,7 +260,7 @@ int put_crop_set(const Options& options, const std::string& file) {
     return exit_code::usage;
   }
   ClientBus bus(options);
-  dds::DataWriter<msg::CropParameterSet> writer(bus.participant, bus.crop_set_topic, msg::crop_set_qos());
+  dds::DataWriter<msg::CropParameterSet> writer(bus.participant, bus.topics.crop_set, msg::crop_set_qos());
   if (!bus.wait_for_reader(writer, bus.deadline(options.timeout_s))) {
     say_no_server(options);
     return exit_code::no_answer;
@@ -300,7 +300,7 @@ StatusBoard collect_statuses(ClientBus& bus, const dds::DataReader<msg::JobStatu
 
 int status(const Options& options, const std::vector<std::string>& job_ids, bool as_json) {
   ClientBus bus(options);
-  dds::DataReader<msg::JobStatus> reader(bus.participant, bus.status_topic, msg::status_qos());
+  dds::DataReader<msg::JobStatus> reader(bus.participant, bus.topics.status, msg::status_qos());
   bus.watch(reader);
   StatusBoard board = collect_statuses(bus, reader, job_ids);
   if (reader.matched_writers() == 0) {
@@ -332,8 +332,8 @@ int status(const Options& options, const std::vector<std::string>& job_ids, bool
 
 int list(const Options& options, bool as_json) {
   ClientBus bus(options);
-  dds::DataReader<msg::JobStatus> reader(bus.participant, bus.status_topic, msg::status_qos());
-  dds::DataReader<msg::ServerInfo> servers(bus.participant, bus.info_topic, msg::server_info_qos());
+  dds::DataReader<msg::JobStatus> reader(bus.participant, bus.topics.status, msg::status_qos());
+  dds::DataReader<msg::ServerInfo> servers(bus.participant, bus.topics.info, msg::server_info_qos());
   bus.watch(reader);
   StatusBoard board = collect_statuses(bus, reader, {});
   std::vector<json> infos;
@@ -367,9 +367,9 @@ int list(const Options& options, bool as_json) {
 
 int watch(const Options& options, const std::string& id, bool plain) {
   ClientBus bus(options);
-  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.status_topic, msg::status_qos());
-  dds::DataReader<msg::SeparationSample> samples(bus.participant, bus.sample_topic, msg::sample_qos());
-  dds::DataReader<msg::JobResult> results(bus.participant, bus.result_topic, msg::result_qos());
+  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
+  dds::DataReader<msg::SeparationSample> samples(bus.participant, bus.topics.sample, msg::sample_qos());
+  dds::DataReader<msg::JobResult> results(bus.participant, bus.topics.result, msg::result_qos());
   bus.watch(statuses);
   bus.watch(samples);
   bus.watch(results);
@@ -470,9 +470,9 @@ int watch(const Options& options, const std::string& id, bool plain) {
 
 int cancel(const Options& options, const std::string& id, const std::string& reason) {
   ClientBus bus(options);
-  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.status_topic, msg::status_qos());
+  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
   bus.watch(statuses);
-  dds::DataWriter<msg::JobCancel> writer(bus.participant, bus.cancel_topic, msg::cancel_qos());
+  dds::DataWriter<msg::JobCancel> writer(bus.participant, bus.topics.cancel, msg::cancel_qos());
   if (!bus.wait_for_reader(writer, bus.deadline(options.timeout_s))) {
     say_no_server(options);
     return exit_code::no_answer;
@@ -499,8 +499,8 @@ int cancel(const Options& options, const std::string& id, const std::string& rea
 
 int result(const Options& options, const std::string& id, bool as_json, bool with_curve, bool wait) {
   ClientBus bus(options);
-  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.status_topic, msg::status_qos());
-  dds::DataReader<msg::JobResult> results(bus.participant, bus.result_topic, msg::result_qos());
+  dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
+  dds::DataReader<msg::JobResult> results(bus.participant, bus.topics.result, msg::result_qos());
   bus.watch(statuses);
   bus.watch(results);
   StatusBoard board;
@@ -559,8 +559,8 @@ int export_curve(const Options& options, const std::string& id, const std::strin
     }
   } else {
     ClientBus bus(options);
-    dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.status_topic, msg::status_qos());
-    dds::DataReader<msg::JobResult> results(bus.participant, bus.result_topic, msg::result_qos());
+    dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
+    dds::DataReader<msg::JobResult> results(bus.participant, bus.topics.result, msg::result_qos());
     bus.watch(results);
     StatusBoard board;
     auto found = wait_result(bus, results, statuses, board, id, bus.deadline(options.timeout_s), true);
@@ -603,9 +603,9 @@ namespace {
 class Batch {
  public:
   Batch(const Options& options, bool with_curve) : m_bus(options), m_with_curve(with_curve),
-        m_statuses(m_bus.participant, m_bus.status_topic, msg::status_qos()),
-        m_results(m_bus.participant, m_bus.result_topic, msg::result_qos()),
-        m_writer(m_bus.participant, m_bus.request_topic, msg::request_qos()) {
+        m_statuses(m_bus.participant, m_bus.topics.status, msg::status_qos()),
+        m_results(m_bus.participant, m_bus.topics.result, msg::result_qos()),
+        m_writer(m_bus.participant, m_bus.topics.request, msg::request_qos()) {
     m_bus.watch(m_statuses);
     m_bus.watch(m_results);
   }

@@ -196,14 +196,7 @@ struct Server::Impl {
 
   // --- DDS (the participant first: everything else belongs to it)
   dds::DomainParticipant participant;
-  dds::Topic<msg::CropParameterSet> crop_set_topic;
-  dds::Topic<msg::JobRequest> request_topic;
-  dds::Topic<msg::JobCancel> cancel_topic;
-  dds::Topic<msg::JobStatus> status_topic;
-  dds::Topic<msg::SeparationSample> sample_topic;
-  dds::Topic<msg::JobResult> result_topic;
-  dds::Topic<msg::ServerInfo> info_topic;
-  dds::Topic<msg::JobClaim> claim_topic;
+  msg::Topics topics;
   dds::DataReader<msg::CropParameterSet> crop_set_reader;
   dds::DataReader<msg::JobRequest> request_reader;
   dds::DataReader<msg::JobCancel> cancel_reader;
@@ -291,24 +284,17 @@ Server::Impl::Impl(ServerConfig c)
                archive::hdf5_version()),
       journal(config.resolved_journal_path()),
       participant(config.domain_id),
-      crop_set_topic(participant, msg::crop_set_qos()),
-      request_topic(participant, msg::request_qos()),
-      cancel_topic(participant, msg::cancel_qos()),
-      status_topic(participant, msg::status_qos()),
-      sample_topic(participant, msg::sample_qos()),
-      result_topic(participant, msg::result_qos()),
-      info_topic(participant, msg::server_info_qos()),
-      claim_topic(participant, msg::claim_qos()),
-      crop_set_reader(participant, crop_set_topic, msg::crop_set_qos()),
-      request_reader(participant, request_topic, msg::request_qos()),
-      cancel_reader(participant, cancel_topic, msg::cancel_qos()),
-      info_reader(participant, info_topic, msg::server_info_qos()),
-      claim_reader(participant, claim_topic, msg::claim_qos()),
-      status_writer(participant, status_topic, msg::status_qos()),
-      sample_writer(participant, sample_topic, msg::sample_qos()),
-      result_writer(participant, result_topic, msg::result_qos()),
-      info_writer(participant, info_topic, msg::server_info_qos()),
-      claim_writer(participant, claim_topic, msg::claim_qos()),
+      topics(participant),
+      crop_set_reader(participant, topics.crop_set, msg::crop_set_qos()),
+      request_reader(participant, topics.request, msg::request_qos()),
+      cancel_reader(participant, topics.cancel, msg::cancel_qos()),
+      info_reader(participant, topics.info, msg::server_info_qos()),
+      claim_reader(participant, topics.claim, msg::claim_qos()),
+      status_writer(participant, topics.status, msg::status_qos()),
+      sample_writer(participant, topics.sample, msg::sample_qos()),
+      result_writer(participant, topics.result, msg::result_qos()),
+      info_writer(participant, topics.info, msg::server_info_qos()),
+      claim_writer(participant, topics.claim, msg::claim_qos()),
       m_wake(participant),
       crop_set_ready(crop_set_reader),
       request_ready(request_reader),

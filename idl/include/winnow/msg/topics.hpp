@@ -68,6 +68,27 @@ inline dds::Qos claim_qos() {
   return dds::Qos().reliable().transient_local().keep_last(1).liveliness_automatic(server_lease);
 }
 
+/// Every topic of the winnow bus, each with its QoS above: server and client create the same set.
+struct Topics {
+  explicit Topics(const dds::DomainParticipant& participant)
+      : crop_set(participant, crop_set_qos()),
+        request(participant, request_qos()),
+        cancel(participant, cancel_qos()),
+        status(participant, status_qos()),
+        sample(participant, sample_qos()),
+        result(participant, result_qos()),
+        info(participant, server_info_qos()),
+        claim(participant, claim_qos()) {}
+  dds::Topic<CropParameterSet> crop_set;
+  dds::Topic<JobRequest> request;
+  dds::Topic<JobCancel> cancel;
+  dds::Topic<JobStatus> status;
+  dds::Topic<SeparationSample> sample;
+  dds::Topic<JobResult> result;
+  dds::Topic<ServerInfo> info;
+  dds::Topic<JobClaim> claim;
+};
+
 /// The loopback-only Cyclone DDS configuration (127.0.0.1, no multicast; deploy/cyclonedds-loopback.xml).
 [[nodiscard]] const std::string& loopback_dds_config();
 /// Sets CYCLONEDDS_URI to `fallback` (or the loopback configuration when empty) unless the
