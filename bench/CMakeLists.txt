@@ -17,10 +17,8 @@ winnow_target_defaults(winnow-bench)
 
 # A smoke run of every workload (seconds on one core: N = 5000 for 2000 steps, a 0.2 m straw box
 # for 1000 steps, no settling). One thread only: two OpenMP threads on a loaded 2-core CI machine
-# spin at barriers and take ~10x longer (bench/RESULTS.md). The top-level CMakeLists enables
-# testing after this folder is added, so enable it here too (otherwise add_test is dropped).
+# spin at barriers and take ~10x longer (bench/RESULTS.md).
 if(WINNOW_BUILD_TESTS)
-  enable_testing()
   add_test(NAME bench.quick
            COMMAND winnow-bench --quick --threads 1 --trace-dir ${CMAKE_CURRENT_BINARY_DIR}/quick
                    --json ${CMAKE_CURRENT_BINARY_DIR}/quick/winnow-bench.json)

@@ -130,7 +130,8 @@ class Simulation {
   /// for sphere–sphere and segment–segment; sorted.
   [[nodiscard]] NeighbourPairs neighbour_pairs(bool brute_force) const;
 
-  /// Approximate bytes of engine state per body (positions, velocities, lists, history).
+  /// Approximate bytes of engine state in all (positions, velocities, lists, history); divide by
+  /// the body count for the figure per body.
   [[nodiscard]] std::size_t memory_bytes() const;
 
  private:
