@@ -625,18 +625,19 @@ struct Simulation::State {
       }
     }
     std::sort(old.begin(), old.end());
+    // The history the old active pair with stable key (a, b) left, if there was one.
+    auto find_old = [&old](std::uint64_t a, std::uint64_t b) -> const Entry* {
+      const auto it = std::lower_bound(old.begin(), old.end(), Entry{a, b, Vec3::Zero()});
+      return it != old.end() && it->a == a && it->b == b ? &*it : nullptr;
+    };
     const std::size_t np = sg_seg_new.size();
     std::vector<Vec3> shear(np, Vec3::Zero());
     std::vector<std::uint8_t> active(np, 0);
-    if (!old.empty()) {
-      for (std::size_t i = 0; i + 1 < sg_start_new.size(); ++i) {
-        for (std::uint32_t p = sg_start_new[i]; p < sg_start_new[i + 1]; ++p) {
-          const Entry key{s_id[i], seg_key[sg_seg_new[p]], Vec3::Zero()};
-          auto it = std::lower_bound(old.begin(), old.end(), key);
-          if (it != old.end() && it->a == key.a && it->b == key.b) {
-            shear[p] = it->shear;
-            active[p] = 1;
-          }
+    for (std::size_t i = 0; i + 1 < sg_start_new.size(); ++i) {
+      for (std::uint32_t p = sg_start_new[i]; p < sg_start_new[i + 1]; ++p) {
+        if (const Entry* e = find_old(s_id[i], seg_key[sg_seg_new[p]])) {
+          shear[p] = e->shear;
+          active[p] = 1;
         }
       }
     }
@@ -654,14 +655,10 @@ struct Simulation::State {
     const std::size_t nq = new_a.size();
     std::vector<Vec3> gshear(nq, Vec3::Zero());
     std::vector<std::uint8_t> gactive(nq, 0);
-    if (!old.empty()) {
-      for (std::size_t p = 0; p < nq; ++p) {
-        const Entry key{seg_key[new_a[p]], seg_key[new_b[p]], Vec3::Zero()};
-        auto it = std::lower_bound(old.begin(), old.end(), key);
-        if (it != old.end() && it->a == key.a && it->b == key.b) {
-          gshear[p] = it->shear;
-          gactive[p] = 1;
-        }
+    for (std::size_t p = 0; p < nq; ++p) {
+      if (const Entry* e = find_old(seg_key[new_a[p]], seg_key[new_b[p]])) {
+        gshear[p] = e->shear;
+        gactive[p] = 1;
       }
     }
     gg_a.swap(new_a);
