@@ -24,5 +24,3 @@ foreach(_file IN LISTS _winnow_engine_files)
   endif()
 endforeach()
 
-add_subdirectory(analysis)
-add_subdirectory(experiment)

@@ -1,7 +1,5 @@
 # SPDX-License-Identifier: MIT
 # winnowd: a thin main over winnow_server, the library the tests link.
-add_subdirectory(archive)
-
 add_library(winnow_server STATIC
   src/server_config.cpp
   src/journal.cpp

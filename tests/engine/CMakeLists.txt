@@ -21,5 +21,5 @@ endforeach()
 
 # The engine is pure computation: no logging, HDF5, DDS or stream I/O includes (STYLE §2).
 add_test(NAME engine_purity
-  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_purity.cmake)
+  COMMAND ${CMAKE_COMMAND} "-DPURE_DIRS=${PROJECT_SOURCE_DIR}/engine;${PROJECT_SOURCE_DIR}/experiment;${PROJECT_SOURCE_DIR}/analysis" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_purity.cmake)
 set_tests_properties(engine_purity PROPERTIES LABELS "unit")

@@ -1,7 +1,11 @@
 # SPDX-License-Identifier: MIT
-# Fails if any file of the engine layer (engine/, analysis and experiment included) includes
-# spdlog, HDF5, DDS, <iostream> or <fstream>.
-file(GLOB_RECURSE files ${ENGINE_DIR}/*.hpp ${ENGINE_DIR}/*.cpp ${ENGINE_DIR}/*.h)
+# Fails if any file of the pure-computation layers (PURE_DIRS: engine/, experiment/, analysis/)
+# includes spdlog, HDF5, DDS, <iostream> or <fstream>.
+set(files "")
+foreach(dir IN LISTS PURE_DIRS)
+  file(GLOB_RECURSE dir_files ${dir}/*.hpp ${dir}/*.cpp ${dir}/*.h)
+  list(APPEND files ${dir_files})
+endforeach()
 set(bad "")
 foreach(f IN LISTS files)
   file(STRINGS ${f} hits REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](spdlog|hdf5|H5Cpp|H5[A-Za-z]*\\.h|dds/|cyclonedds|iostream|fstream)")
@@ -10,7 +14,7 @@ foreach(f IN LISTS files)
   endif()
 endforeach()
 if(bad)
-  message(FATAL_ERROR "engine files include forbidden headers:\n${bad}")
+  message(FATAL_ERROR "pure-computation files include forbidden headers:\n${bad}")
 endif()
 list(LENGTH files n)
-message(STATUS "engine purity: ${n} files clean")
+message(STATUS "purity (engine, experiment, analysis): ${n} files clean")
