@@ -4,9 +4,15 @@ add_library(winnow_engine
   src/box.cpp
   src/config.cpp
   src/contact_law.cpp
+  src/contact_pass.cpp
+  src/integrator.cpp
   src/neighbour_grid.cpp
+  src/obstacles.cpp
+  src/pair_lists.cpp
   src/simulation.cpp
+  src/sphere_store.cpp
   src/straw.cpp
+  src/straw_store.cpp
 )
 add_library(winnow::engine ALIAS winnow_engine)
 target_include_directories(winnow_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -43,34 +43,6 @@ double reference_impact_speed(const SimulationConfig& c) {
   return box_speed + std::sqrt(2.0 * c.gravity_m_per_s2.norm() * c.box.height_m) + 0.5;
 }
 
-double effective_modulus(const SimulationConfig& c, Material a, Material b) {
-  const MaterialProperties& ma = c.contact.materials[static_cast<std::size_t>(a)];
-  const MaterialProperties& mb = c.contact.materials[static_cast<std::size_t>(b)];
-  return 1.0 / ((1.0 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus_pa +
-                (1.0 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus_pa);
-}
-
-// Velocity-Verlet limit factor √(1+ζ²) − ζ of a damped contact of the pair (a, b). The damped
-// Hertz contact has γ_n = c_n √(m* S_n) against the tangent stiffness S_n, so ζ = c_n / 2 at every
-// overlap; the linear one has ζ itself.
-double contact_damping_factor(const SimulationConfig& c, Material a, Material b) {
-  const double e = c.contact.pair(a, b).restitution;
-  if (!(e > 0.0) || !(e < 1.0)) return 1.0;
-  const double zeta = c.contact.normal_model == NormalModel::hertz ? 0.5 * hertz_damping_coefficient(e)
-                                                                   : linear_damping_ratio(e);
-  return std::sqrt(1.0 + zeta * zeta) - zeta;
-}
-
-// Damped Hertz contact of effective mass m and radius r (pair a, b) at closing speed v:
-// 2/ω (√(1+ζ²) − ζ) at the largest overlap of the impact (the stiffest moment of the contact),
-// ω = √(S_n/m), S_n = 2 E* √(r δ).
-double hertz_impact_step(const SimulationConfig& c, double m, double r, Material a, Material b, double v) {
-  const double e_star = effective_modulus(c, a, b);
-  const double delta = std::pow(15.0 * m * v * v / (16.0 * e_star * std::sqrt(r)), 0.4);
-  const double k = 2.0 * e_star * std::sqrt(r * delta);
-  return 2.0 * std::sqrt(m / k) * contact_damping_factor(c, a, b);
-}
-
 }  // namespace
 
 double straw_rest_length_m(const StrawSpec& straw) {
@@ -95,7 +67,7 @@ CriticalStep critical_step_of_sphere(const SimulationConfig& c, const SphereSpec
   return {t_r, "the Rayleigh time of a sphere"};
 }
 
-CriticalStep critical_step_of_straw(const SimulationConfig& c, const StrawSpec& s) {
+CriticalStep critical_step_of_straw(const SimulationConfig& c, const ContactLaw& law, const StrawSpec& s) {
   const StrawProperties& p = s.properties;
   const double l = straw_rest_length_m(s);
   if (!(l > 0.0) || !(p.outer_radius_m > 0.0) || !(p.wall_m > 0.0) || p.wall_m > p.outer_radius_m ||
@@ -117,8 +89,8 @@ CriticalStep critical_step_of_straw(const SimulationConfig& c, const StrawSpec& 
     if (straw < out.dt_s) out = {straw, "the contact of two straws' end nodes"};
   } else {
     const double v = reference_impact_speed(c);
-    const double steel = hertz_impact_step(c, m_end, r, Material::straw, Material::steel, v);
-    const double straw = hertz_impact_step(c, 0.5 * m_end, 0.5 * r, Material::straw, Material::straw, v);
+    const double steel = hertz_impact_step_s(law.pair(Material::straw, Material::steel), m_end, r, v);
+    const double straw = hertz_impact_step_s(law.pair(Material::straw, Material::straw), 0.5 * m_end, 0.5 * r, v);
     if (steel < out.dt_s) out = {steel, "the contact of a straw's end node with steel"};
     if (straw < out.dt_s) out = {straw, "the contact of two straws' end nodes"};
   }
@@ -370,8 +342,9 @@ std::vector<ConfigError> validate(const SimulationConfig& c) {
       const auto cs = detail::critical_step_of_sphere(c, s);
       if (cs.dt_s < worst.dt_s) worst = cs;
     }
+    const ContactLaw law = ContactLaw::from_settings(c.contact);
     for (const StrawSpec& s : c.straws) {
-      const auto cs = detail::critical_step_of_straw(c, s);
+      const auto cs = detail::critical_step_of_straw(c, law, s);
       if (cs.dt_s < worst.dt_s) worst = cs;
     }
     detail::check_time_step(c, worst, errors);
@@ -382,7 +355,9 @@ std::vector<ConfigError> validate(const SimulationConfig& c) {
 double critical_time_step_s(const SimulationConfig& c) {
   double dt = std::numeric_limits<double>::infinity();
   for (const SphereSpec& s : c.spheres) dt = std::min(dt, detail::critical_step_of_sphere(c, s).dt_s);
-  for (const StrawSpec& s : c.straws) dt = std::min(dt, detail::critical_step_of_straw(c, s).dt_s);
+  if (c.straws.empty()) return dt;
+  const ContactLaw law = ContactLaw::from_settings(c.contact);
+  for (const StrawSpec& s : c.straws) dt = std::min(dt, detail::critical_step_of_straw(c, law, s).dt_s);
   return dt;
 }
 

@@ -2,10 +2,7 @@
 #include "winnow/engine/contact_law.hpp"
 
 #include <cmath>
-#include <mutex>
 #include <numbers>
-#include <utility>
-#include <vector>
 
 namespace winnow::engine {
 
@@ -41,15 +38,6 @@ double hertz_restitution(double damping_coefficient) {
 
 double hertz_damping_coefficient(double restitution) {
   if (restitution >= 1.0) return 0.0;
-  // A small cache: every Simulation asks for the same handful of restitutions.
-  static std::mutex cache_mutex;
-  static std::vector<std::pair<double, double>> cache;
-  {
-    const std::lock_guard lock(cache_mutex);
-    for (const auto& [e, c] : cache) {
-      if (e == restitution) return c;
-    }
-  }
   // e(c) decreases monotonically; bisect.
   double lo = 0.0;
   double hi = 1.0;
@@ -62,16 +50,30 @@ double hertz_damping_coefficient(double restitution) {
       hi = mid;
     }
   }
-  const double c = 0.5 * (lo + hi);
-  const std::lock_guard lock(cache_mutex);
-  if (cache.size() < 64) cache.emplace_back(restitution, c);
-  return c;
+  return 0.5 * (lo + hi);
 }
 
 double linear_damping_ratio(double restitution) {
   if (restitution >= 1.0) return 0.0;
   const double l = std::log(restitution);
   return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+}
+
+double effective_modulus_pa(const MaterialProperties& a, const MaterialProperties& b) {
+  return 1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus_pa +
+                (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus_pa);
+}
+
+double effective_shear_modulus_pa(const MaterialProperties& a, const MaterialProperties& b) {
+  return 1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus_pa +
+                2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus_pa);
+}
+
+double hertz_impact_step_s(const PairCoefficients& pc, double m, double r, double v) {
+  const double e_star = pc.effective_modulus_pa;
+  const double delta = std::pow(15.0 * m * v * v / (16.0 * e_star * std::sqrt(r)), 0.4);
+  const double k = 2.0 * e_star * std::sqrt(r * delta);
+  return 2.0 * std::sqrt(m / k) * pc.step_factor;
 }
 
 ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
@@ -85,11 +87,8 @@ ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
       const MaterialProperties& mb = settings.materials[b];
       const PairProperties& pp = settings.pairs[a][b];
       PairCoefficients pc;
-      pc.effective_modulus_pa = 1.0 / ((1.0 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus_pa +
-                                       (1.0 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus_pa);
-      pc.effective_shear_modulus_pa =
-          1.0 / (2.0 * (2.0 - ma.poisson_ratio) * (1.0 + ma.poisson_ratio) / ma.youngs_modulus_pa +
-                 2.0 * (2.0 - mb.poisson_ratio) * (1.0 + mb.poisson_ratio) / mb.youngs_modulus_pa);
+      pc.effective_modulus_pa = effective_modulus_pa(ma, mb);
+      pc.effective_shear_modulus_pa = effective_shear_modulus_pa(ma, mb);
       pc.normal_damping = settings.normal_model == NormalModel::hertz ? hertz_damping_coefficient(pp.restitution)
                                                                        : linear_damping_ratio(pp.restitution);
       pc.friction = pp.friction;
@@ -97,6 +96,12 @@ ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
       pc.restitution = pp.restitution;
       pc.sqrt_two_e = std::sqrt(2.0 * pc.effective_modulus_pa);
       pc.sqrt_eight_g = std::sqrt(8.0 * pc.effective_shear_modulus_pa);
+      // Velocity Verlet's limit factor: the damped Hertz contact has γ_n = c_n √(m* S_n) against
+      // the tangent stiffness S_n, so ζ = c_n / 2 at every overlap; the linear one has ζ itself.
+      if (pp.restitution > 0.0 && pp.restitution < 1.0) {
+        const double zeta = settings.normal_model == NormalModel::hertz ? 0.5 * pc.normal_damping : pc.normal_damping;
+        pc.step_factor = std::sqrt(1.0 + zeta * zeta) - zeta;
+      }
       law.pairs[a][b] = pc;
       law.pairs[b][a] = pc;
     }

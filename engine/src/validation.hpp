@@ -3,6 +3,7 @@
 // Checks shared by validate() and Simulation::add_spheres/add_straws (internal to the engine).
 
 #include "winnow/engine/config.hpp"
+#include "winnow/engine/contact_law.hpp"
 
 #include <string>
 #include <vector>
@@ -26,7 +27,9 @@ struct CriticalStep {
   std::string limited_by;
 };
 [[nodiscard]] CriticalStep critical_step_of_sphere(const SimulationConfig& config, const SphereSpec& sphere);
-[[nodiscard]] CriticalStep critical_step_of_straw(const SimulationConfig& config, const StrawSpec& straw);
+/// `law` is the pair table of config.contact (ContactLaw::from_settings), made once by the caller.
+[[nodiscard]] CriticalStep critical_step_of_straw(const SimulationConfig& config, const ContactLaw& law,
+                                                 const StrawSpec& straw);
 
 /// The dt check against a critical step (adds an error to `errors` when dt is too large).
 void check_time_step(const SimulationConfig& config, const CriticalStep& critical, std::vector<ConfigError>& errors);

@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// One contact law for every pair of shapes (LAMMPS GRANULAR's roles: normal, damping,
-// tangential, rolling). Geometry comes from contact_geometry.hpp; this turns a ContactGeometry,
-// the relative velocity at the contact point and the pair's history into a force.
+// One contact law for every pair of shapes, cut into LAMMPS GRANULAR's roles: normal
+// (normal_spring), damping (contact_damping), tangential (tangential_force) and rolling
+// (rolling_torque), composed by contact_force. Geometry comes from contact_geometry.hpp; the law
+// turns a ContactGeometry, the relative velocity at the contact point and the pair's history
+// into a force and the elastic energy stored in the normal spring. Everything a pair needs that
+// does not change during a run (E*, G*, c_n, the stability factor) is computed once, at setup,
+// into the pair table (ContactLaw::from_settings); the law keeps no state of its own.
 //
 // Effective properties of a pair (bodies A, B; walls and bars are steel, of infinite radius/mass):
 //   1/E* = (1−ν_A²)/E_A + (1−ν_B²)/E_B,   1/G* = 2(2−ν_A)(1+ν_A)/E_A + 2(2−ν_B)(1+ν_B)/E_B
@@ -17,8 +21,10 @@
 // has no velocity in it. c_n(e) is found once per material pair by solving that equation
 // (hertz_damping_coefficient), so the restitution is exactly the requested e, not the
 // approximation 2√(5/6)·ln e/√(ln²e + π²) of LIGGGHTS.
+//   Elastic energy of the spring: W = (2/5) K δ^{5/2} = (2/5) (K δ^{3/2}) δ.
 // Normal, linear (NormalModel::linear):
-//   F_n = k_n δ − γ_n v_n,   γ_n = 2 ζ √(m* k_n),   ζ = −ln e / √(π² + ln² e)   (exact for e).
+//   F_n = k_n δ − γ_n v_n,   γ_n = 2 ζ √(m* k_n),   ζ = −ln e / √(π² + ln² e)   (exact for e);
+//   W = ½ k_n δ².
 // v_n = (v_A − v_B)·n is positive when separating. F_n is not clipped at zero (the restitution
 // formulas above assume that), but the Coulomb cap uses max(F_n, 0).
 //
@@ -35,6 +41,11 @@
 // k_r = 2.25 μ_r² R*² k_n, capped at the constant torque μ_r R* max(F_n, 0) — the constant-torque
 // model once rolling, without its chatter at rest. ω_r is the relative angular velocity in the
 // tangent plane. μ_r = 0 turns it off.
+//
+// Stability (hertz_impact_step_s): a damped Hertz contact of m*, R* hit at closing speed v reaches
+// δ_max = (15 m* v² / (16 E* √R*))^{2/5} (Johnson 1985 §11.4), where S_n = 2 E* √(R* δ_max) is
+// stiffest; velocity Verlet is stable below 2/ω (√(1+ζ²) − ζ), ω = √(S_n/m*), ζ = c_n/2 for the
+// damping above (γ_n = c_n √(m* S_n)) or ζ itself for the linear law.
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/contact_geometry.hpp"
@@ -55,6 +66,7 @@ struct PairCoefficients {
   double restitution = 1.0;                 ///< e (for reference)
   double sqrt_two_e = 0.0;                  ///< √(2 E*), so that γ_n = c_n √(2E*) √(m* √(R*δ))
   double sqrt_eight_g = 0.0;                ///< √(8 G*)
+  double step_factor = 1.0;                 ///< √(1+ζ²) − ζ of the damped contact (1 for e ∉ (0, 1))
 };
 
 /// The law's settings for all pairs (indexed [a][b] by Material).
@@ -64,64 +76,89 @@ struct ContactLaw {
   double tangential_stiffness_ratio = 2.0 / 7.0;
   std::array<std::array<PairCoefficients, material_count>, material_count> pairs{};
 
+  /// The pair table of `settings` (solves c_n(e) for each pair: call once per setup).
   [[nodiscard]] static ContactLaw from_settings(const ContactSettings& settings);
   [[nodiscard]] const PairCoefficients& pair(Material a, Material b) const {
     return pairs[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
   }
 };
 
+/// E* of two materials: 1/E* = (1−ν_A²)/E_A + (1−ν_B²)/E_B.
+[[nodiscard]] double effective_modulus_pa(const MaterialProperties& a, const MaterialProperties& b);
+/// G* of two materials: 1/G* = 2(2−ν_A)(1+ν_A)/E_A + 2(2−ν_B)(1+ν_B)/E_B.
+[[nodiscard]] double effective_shear_modulus_pa(const MaterialProperties& a, const MaterialProperties& b);
 /// c_n such that the damped Hertz contact above rebounds with restitution e ∈ (0, 1].
 [[nodiscard]] double hertz_damping_coefficient(double restitution);
 /// ζ such that the linear spring–dashpot rebounds with restitution e ∈ (0, 1].
 [[nodiscard]] double linear_damping_ratio(double restitution);
 /// Restitution of the scaled Hertz equation for a given c_n (the inverse of the above).
 [[nodiscard]] double hertz_restitution(double damping_coefficient);
+/// Largest stable step [s] of a damped Hertz contact of the pair (m*, R*) hit at closing speed v.
+[[nodiscard]] double hertz_impact_step_s(const PairCoefficients& pc, double effective_mass, double effective_radius,
+                                         double closing_speed_m_per_s);
 
-/// What the law returns: the force on A (B gets −force) and the normal force (for caps).
-struct ContactForce {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  double normal_force = 0.0;  ///< F_n [N] (may be negative at the very end of a damped contact)
-  double normal_stiffness = 0.0;  ///< dF_n/dδ, for the rolling spring
+// ---------------------------------------------------------------- the roles
+
+/// Normal role, elastic part: the spring force K δ^{3/2} (or k_n δ), its tangent stiffness
+/// dF/dδ = S_n (or k_n), the energy it stores, and √(R* δ) for the damping role (Hertz).
+struct NormalSpring {
+  double force = 0.0;
+  double stiffness = 0.0;
+  double energy_j = 0.0;
+  double root = 0.0;
 };
-
-/// Normal + tangential force of one contact. `relative_velocity` = v_A − v_B at the contact
-/// point; `shear` is the pair's tangential history ξ [m], updated in place.
-[[nodiscard]] [[gnu::always_inline]] inline ContactForce contact_force(const ContactLaw& law, const PairCoefficients& pc,
-                                                const ContactGeometry& g, const Eigen::Vector3d& relative_velocity,
-                                                double effective_mass, double effective_radius,
-                                                Eigen::Vector3d& shear, double dt) {
-  const Eigen::Vector3d& n = g.normal;
-  const double vn = relative_velocity.dot(n);
-  const Eigen::Vector3d vt = relative_velocity - vn * n;
-  double fn = 0.0;
-  double kt = 0.0;
-  double gamma_t = 0.0;
-  double kn_tangent = 0.0;
+[[nodiscard]] [[gnu::always_inline]] inline NormalSpring normal_spring(const ContactLaw& law, const PairCoefficients& pc,
+                                                                       double overlap, double effective_radius) {
+  NormalSpring s;
   if (law.model == NormalModel::hertz) {
-    const double root = std::sqrt(effective_radius * g.overlap);
-    const double sn = 2.0 * pc.effective_modulus_pa * root;
-    // √(m* S_n) and √(m* S_t) share √(m* √(R*δ)): one square root for both dampers.
-    const double mass_root = pc.normal_damping * std::sqrt(effective_mass * root);
-    const double gamma_n = mass_root * pc.sqrt_two_e;
-    fn = (2.0 / 3.0) * sn * g.overlap - gamma_n * vn;  // K δ^{3/2} = (2/3) S_n δ
-    kt = 8.0 * pc.effective_shear_modulus_pa * root;
-    gamma_t = mass_root * pc.sqrt_eight_g;
-    kn_tangent = sn;
+    s.root = std::sqrt(effective_radius * overlap);
+    s.stiffness = 2.0 * pc.effective_modulus_pa * s.root;
+    s.force = (2.0 / 3.0) * s.stiffness * overlap;  // K δ^{3/2} = (2/3) S_n δ
+    s.energy_j = 0.4 * s.force * overlap;
   } else {
-    const double kn = law.linear_normal_stiffness_n_per_m;
-    fn = kn * g.overlap - 2.0 * pc.normal_damping * std::sqrt(effective_mass * kn) * vn;
-    kt = law.tangential_stiffness_ratio * kn;
-    gamma_t = 2.0 * pc.normal_damping * std::sqrt(effective_mass * kt);
-    kn_tangent = kn;
+    s.stiffness = law.linear_normal_stiffness_n_per_m;
+    s.force = s.stiffness * overlap;
+    s.energy_j = 0.5 * s.force * overlap;
   }
-  ContactForce out;
-  out.normal_force = fn;
-  out.normal_stiffness = kn_tangent;
-  out.force = fn * n;
+  return s;
+}
+
+/// Damping role (and the tangential stiffness it shares a root with): γ_n, k_t or S_t, γ_t.
+struct ContactDamping {
+  double gamma_n = 0.0;
+  double tangential_stiffness = 0.0;
+  double gamma_t = 0.0;
+};
+[[nodiscard]] [[gnu::always_inline]] inline ContactDamping contact_damping(const ContactLaw& law, const PairCoefficients& pc,
+                                                                           const NormalSpring& spring,
+                                                                           double effective_mass) {
+  ContactDamping d;
+  if (law.model == NormalModel::hertz) {
+    // √(m* S_n) and √(m* S_t) share √(m* √(R*δ)): one square root for both dampers.
+    const double mass_root = pc.normal_damping * std::sqrt(effective_mass * spring.root);
+    d.gamma_n = mass_root * pc.sqrt_two_e;
+    d.tangential_stiffness = 8.0 * pc.effective_shear_modulus_pa * spring.root;
+    d.gamma_t = mass_root * pc.sqrt_eight_g;
+  } else {
+    d.gamma_n = 2.0 * pc.normal_damping * std::sqrt(effective_mass * spring.stiffness);
+    d.tangential_stiffness = law.tangential_stiffness_ratio * spring.stiffness;
+    d.gamma_t = 2.0 * pc.normal_damping * std::sqrt(effective_mass * d.tangential_stiffness);
+  }
+  return d;
+}
+
+/// Tangential role: Mindlin spring with history ξ (`shear`, updated in place), its damper, and
+/// the Coulomb cap μ max(F_n, 0). `vt` is the tangential relative velocity.
+[[nodiscard]] [[gnu::always_inline]] inline Eigen::Vector3d tangential_force(const PairCoefficients& pc,
+                                                                             const Eigen::Vector3d& n,
+                                                                             const Eigen::Vector3d& vt,
+                                                                             const ContactDamping& d, double fn,
+                                                                             Eigen::Vector3d& shear, double dt) {
   if (pc.friction <= 0.0) {
     shear.setZero();
-    return out;
+    return Eigen::Vector3d::Zero();
   }
+  const double kt = d.tangential_stiffness;
   // Keep ξ in the tangent plane of the current normal, with its length.
   const double along = shear.dot(n);
   if (along != 0.0) {
@@ -131,20 +168,54 @@ struct ContactForce {
     if (after2 > 0.0) shear *= std::sqrt(before2 / after2);
   }
   shear += vt * dt;
-  Eigen::Vector3d ft = -kt * shear - gamma_t * vt;
+  Eigen::Vector3d ft = -kt * shear - d.gamma_t * vt;
   const double cap = pc.friction * std::max(fn, 0.0);
   const double ft2 = ft.squaredNorm();
   if (ft2 > cap * cap) {
     if (ft2 > 0.0) {
       ft *= cap / std::sqrt(ft2);
-      shear = (kt > 0.0) ? Eigen::Vector3d(-(ft + gamma_t * vt) / kt) : Eigen::Vector3d::Zero();
+      shear = (kt > 0.0) ? Eigen::Vector3d(-(ft + d.gamma_t * vt) / kt) : Eigen::Vector3d::Zero();
     }
   }
-  out.force += ft;
+  return ft;
+}
+
+/// What the law returns: the force on A (B gets −force), the normal force (for caps), the
+/// normal tangent stiffness (for the rolling spring) and the normal spring's elastic energy.
+struct ContactForce {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  double normal_force = 0.0;      ///< F_n [N] (may be negative at the very end of a damped contact)
+  double normal_stiffness = 0.0;  ///< dF_n/dδ, for the rolling spring
+  double elastic_energy_j = 0.0;  ///< W of the normal spring [J]
+};
+
+/// Normal + tangential force of one contact. `relative_velocity` = v_A − v_B at the contact
+/// point; `shear` is the pair's tangential history ξ [m], updated in place.
+[[nodiscard]] [[gnu::always_inline]] inline ContactForce contact_force(const ContactLaw& law, const PairCoefficients& pc,
+                                                                       const ContactGeometry& g,
+                                                                       const Eigen::Vector3d& relative_velocity,
+                                                                       double effective_mass, double effective_radius,
+                                                                       Eigen::Vector3d& shear, double dt) {
+  const Eigen::Vector3d& n = g.normal;
+  const double vn = relative_velocity.dot(n);
+  const Eigen::Vector3d vt = relative_velocity - vn * n;
+  const NormalSpring spring = normal_spring(law, pc, g.overlap, effective_radius);
+  const ContactDamping damping = contact_damping(law, pc, spring, effective_mass);
+  const double fn = spring.force - damping.gamma_n * vn;
+  ContactForce out;
+  out.normal_force = fn;
+  out.normal_stiffness = spring.stiffness;
+  out.elastic_energy_j = spring.energy_j;
+  out.force = fn * n;
+  if (pc.friction <= 0.0) {
+    shear.setZero();
+    return out;
+  }
+  out.force += tangential_force(pc, n, vt, damping, fn, shear, dt);
   return out;
 }
 
-/// Rolling resistance torque on A (B gets −torque); `rolling` is the pair's torque history [N m].
+/// Rolling role: resistance torque on A (B gets −torque); `rolling` is the pair's torque history [N m].
 inline void rolling_torque(const PairCoefficients& pc, const ContactForce& cf, const Eigen::Vector3d& normal,
                            const Eigen::Vector3d& relative_angular_velocity, double effective_radius,
                            Eigen::Vector3d& rolling, double dt) {

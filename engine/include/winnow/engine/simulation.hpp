@@ -41,6 +41,8 @@
 
 namespace winnow::engine {
 
+struct SimulationState;
+
 class Simulation {
  public:
   /// Validates the config (throws InvalidConfig) and sets up the bodies.
@@ -135,8 +137,7 @@ class Simulation {
   [[nodiscard]] std::size_t memory_bytes() const;
 
  private:
-  struct State;
-  std::unique_ptr<State> m_state;
+  std::unique_ptr<SimulationState> m_state;  // engine/src/simulation_state.hpp
 };
 
 }  // namespace winnow::engine

@@ -1,0 +1,398 @@
+// SPDX-License-Identifier: MIT
+#include "contact_pass.hpp"
+
+#include "obstacles.hpp"
+#include "winnow/engine/contact_geometry.hpp"
+#include "winnow/engine/contact_law.hpp"
+
+#include <cmath>
+
+namespace winnow::engine {
+
+namespace {
+
+// ---------------------------------------------------------------- one kernel per pair type
+
+/// A sphere–sphere contact: geometry, lever arms a_i, a_j to the contact point, m*, R*, a_j/a_i.
+struct SpherePair {
+  ContactGeometry geo;
+  double ai, aj, m_eff, r_eff, lever_ratio;
+};
+/// d = x_i − x_j (minimum image). False when the spheres do not touch.
+[[gnu::always_inline]] inline bool sphere_pair(const Vec3& d, double ri, double rj, double mi, double mj, SpherePair& c) {
+  const double sum = ri + rj;
+  const double dist2 = d.squaredNorm();
+  if (dist2 >= sum * sum) return false;
+  const double dist = std::sqrt(dist2);
+  c.geo.normal = d * (1.0 / dist);
+  c.geo.overlap = sum - dist;
+  c.ai = ri - 0.5 * c.geo.overlap;
+  c.aj = rj - 0.5 * c.geo.overlap;
+  // m*, R* and a_j/a_i from one division.
+  const double msum = mi + mj;
+  const double inv = 1.0 / (msum * sum * c.ai);
+  c.m_eff = mi * mj * sum * c.ai * inv;
+  c.r_eff = ri * rj * msum * c.ai * inv;
+  c.lever_ratio = c.aj * msum * sum * inv;
+  return true;
+}
+
+/// A sphere–segment contact the segment owns (joint rule), with m* at the contact point and R*.
+struct SphereSegmentPair {
+  ContactGeometry geo;  ///< t_b: the segment's axis parameter
+  double m_eff, r_eff;
+};
+[[gnu::always_inline]] inline bool sphere_segment_pair(const SimulationState& s, std::size_t i, std::uint32_t seg,
+                                                       SphereSegmentPair& c) {
+  const StrawStore& st = s.straws;
+  const std::uint32_t a = st.seg_node[seg];
+  const Vec3& xi = s.spheres.x[i];
+  const Vec3 shift = s.period.image_shift(xi - st.segment_midpoint(seg));
+  const double R = st.segment_radius_m(seg);
+  const double ri = s.spheres.radius_m[i];
+  auto geo = sphere_segment_contact(xi, ri, st.x[a] - shift, st.x[a + 1] - shift, R);
+  if (!geo || !st.owns_contact(seg, geo->t_b)) return false;
+  c.geo = *geo;
+  const double mi = s.spheres.mass_kg[i];
+  const double m_seg = st.segment_point_mass(seg, geo->t_b);
+  c.m_eff = mi * m_seg / (mi + m_seg);
+  c.r_eff = ri * R / (ri + R);
+  return true;
+}
+
+/// A segment–segment contact both segments own, with m* at the two contact points and R*.
+struct SegmentPair {
+  ContactGeometry geo;  ///< t_a, t_b: the two axis parameters
+  double m_eff, r_eff;
+};
+[[gnu::always_inline]] inline bool segment_pair(const SimulationState& s, std::uint32_t sa, std::uint32_t sb,
+                                                SegmentPair& c) {
+  const StrawStore& st = s.straws;
+  const std::uint32_t a = st.seg_node[sa], b = st.seg_node[sb];
+  const Vec3 shift = s.period.image_shift(st.segment_midpoint(sa) - st.segment_midpoint(sb));
+  const double Ra = st.segment_radius_m(sa);
+  const double Rb = st.segment_radius_m(sb);
+  auto geo = segment_segment_contact(st.x[a], st.x[a + 1], Ra, st.x[b] - shift, st.x[b + 1] - shift, Rb);
+  if (!geo || !st.owns_contact(sa, geo->t_a) || !st.owns_contact(sb, geo->t_b)) return false;
+  c.geo = *geo;
+  const double m1 = st.segment_point_mass(sa, geo->t_a);
+  const double m2 = st.segment_point_mass(sb, geo->t_b);
+  c.m_eff = m1 * m2 / (m1 + m2);
+  c.r_eff = Ra * Rb / (Ra + Rb);
+  return true;
+}
+
+// Obstacles (walls, bars) are steel of infinite mass and radius: m* is the body's (or the
+// segment point's) mass, R* its radius; the kernels are sphere_obstacles and segment_obstacles.
+
+// Drops a pair's history when its surfaces have separated.
+template <class... History>
+void separate(std::uint8_t& active, History&... history) {
+  if (active) {
+    active = 0;
+    (history.setZero(), ...);
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- forces
+
+void compute_forces(SimulationState& s, double t_force, double history_dt) {
+  const Vec3 g = s.g_effective(t_force);
+  SphereStore& sp = s.spheres;
+  StrawStore& st = s.straws;
+  PairLists& pl = s.pairs;
+  const std::size_t n = sp.size();
+  const std::size_t ns = st.segment_count();
+  const auto ni = static_cast<std::ptrdiff_t>(n);
+  const auto nsi = static_cast<std::ptrdiff_t>(ns);
+  const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
+  const ContactLaw& lw = s.law;
+  const LateralPeriod period = s.period;
+  const double drag = s.background_damping;
+  const bool roll = sp.rolling;
+
+  // Raw pointers in locals: the compiler need not reload them after every store.
+  const Vec3* const q_x = sp.x.data();
+  const Vec3* const q_v = sp.v.data();
+  const Vec3* const q_w = sp.w.data();
+  const double* const q_radius = sp.radius_m.data();
+  const double* const q_mass = sp.mass_kg.data();
+  const Material* const q_material = sp.material.data();
+  const std::uint32_t* const q_start = pl.ss_start.data();
+  const std::uint32_t* const q_j = pl.ss_j.data();
+  std::uint8_t* const q_active = pl.ss_active.data();
+  Vec3* const q_shear = pl.ss_shear.data();
+  Vec3* const q_rolling = pl.ss_rolling.data();
+  SpherePairForce* const q_force = pl.ss_force.data();
+  const std::uint32_t* const q_rev_start = pl.ss_rev_start.data();
+  const std::uint32_t* const q_rev = pl.ss_rev.data();
+
+#pragma omp parallel num_threads(s.threads)
+  {
+    ObstacleContacts oc;  // per thread, reused for every body
+    // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      const std::uint32_t p_end = q_start[i + 1];
+      if (q_start[i] == p_end) continue;
+      const Vec3 xi = q_x[i];
+      const Vec3 vi = q_v[i];
+      const Vec3 wi = q_w[i];
+      const double ri = q_radius[i];
+      const double mi = q_mass[i];
+      const auto mat_i = q_material[i];
+      for (std::uint32_t p = q_start[i]; p < p_end; ++p) {
+        const std::uint32_t j = q_j[p];
+        SpherePair c;
+        if (!sphere_pair(period.minimum_image(xi - q_x[j]), ri, q_radius[j], mi, q_mass[j], c)) {
+          if (roll) {
+            separate(q_active[p], q_shear[p], q_rolling[p]);
+          } else {
+            separate(q_active[p], q_shear[p]);
+          }
+          continue;
+        }
+        q_active[p] = 1;
+        const Vec3 vrel = vi - q_v[j] - (c.ai * wi + c.aj * q_w[j]).cross(c.geo.normal);
+        const PairCoefficients& pc = lw.pair(mat_i, q_material[j]);
+        const ContactForce cf = contact_force(lw, pc, c.geo, vrel, c.m_eff, c.r_eff, q_shear[p], history_dt);
+        // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
+        SpherePairForce& out = q_force[p];
+        out.force = cf.force;
+        out.torque_i = -c.ai * c.geo.normal.cross(cf.force);
+        out.lever_ratio = c.lever_ratio;
+        if (roll && pc.rolling_friction > 0.0) {
+          rolling_torque(pc, cf, c.geo.normal, wi - q_w[j], c.r_eff, q_rolling[p], history_dt);
+          out.torque_i += q_rolling[p];
+        }
+      }
+    }
+
+    if (ns > 0) {
+      // 2. sphere–segment pairs, by sphere rows.
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        for (std::uint32_t p = pl.sg_start[i]; p < pl.sg_start[i + 1]; ++p) {
+          const std::uint32_t seg = pl.sg_seg[p];
+          SphereSegmentPair c;
+          if (!sphere_segment_pair(s, i, seg, c)) {
+            separate(pl.sg_active[p], pl.sg_shear[p]);
+            continue;
+          }
+          pl.sg_active[p] = 1;
+          const std::uint32_t a = st.seg_node[seg];
+          const double t = c.geo.t_b;
+          const Vec3 lever = c.geo.point - sp.x[i];
+          const Vec3 v_sphere = sp.v[i] + sp.w[i].cross(lever);
+          const Vec3 v_seg = (1.0 - t) * st.v[a] + t * st.v[a + 1];
+          const PairCoefficients& pc = lw.pair(sp.material[i], Material::straw);
+          const ContactForce cf = contact_force(lw, pc, c.geo, v_sphere - v_seg, c.m_eff, c.r_eff, pl.sg_shear[p], history_dt);
+          pl.sg_force[p] = {cf.force, lever.cross(cf.force), t};
+        }
+      }
+
+      // 3. segment–segment pairs.
+      const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
+        const auto p = static_cast<std::size_t>(pp);
+        const std::uint32_t sa = pl.gg_a[p], sb = pl.gg_b[p];
+        SegmentPair c;
+        if (!segment_pair(s, sa, sb, c)) {
+          separate(pl.gg_active[p], pl.gg_shear[p]);
+          continue;
+        }
+        pl.gg_active[p] = 1;
+        const std::uint32_t a = st.seg_node[sa], b = st.seg_node[sb];
+        const double ta = c.geo.t_a, tb = c.geo.t_b;
+        const Vec3 va = (1.0 - ta) * st.v[a] + ta * st.v[a + 1];
+        const Vec3 vb = (1.0 - tb) * st.v[b] + tb * st.v[b + 1];
+        const PairCoefficients& pc = lw.pair(Material::straw, Material::straw);
+        const ContactForce cf = contact_force(lw, pc, c.geo, va - vb, c.m_eff, c.r_eff, pl.gg_shear[p], history_dt);
+        pl.gg_force[p] = {cf.force, ta, tb};
+      }
+    }
+
+    // Stages 1–3 fill disjoint buffers (nowait); the gathers below read all of them.
+#pragma omp barrier
+    // 4. spheres: body forces, walls and bars, and the gather of their pairs in list order.
+    //    (nowait: stages 5–6 touch only straw data.)
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      const double mi = sp.mass_kg[i];
+      Vec3 f = mi * g + sp.external[i] - (drag * mi) * sp.v[i];
+      Vec3 tq = Vec3::Zero();
+      const int noc = sphere_obstacles(s.box, sp.x[i], sp.radius_m[i], oc);
+      unsigned used = 0;
+      SphereSlots& slots = sp.slots[i];
+      for (int c = 0; c < noc; ++c) {
+        const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
+        bool fresh = false;
+        const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
+        Vec3 scratch_shear = Vec3::Zero();
+        Vec3 scratch_rolling = Vec3::Zero();
+        Vec3& shear = k >= 0 ? slots[static_cast<std::size_t>(k)].shear : scratch_shear;
+        const Vec3 lever = geo.point - sp.x[i];
+        const Vec3 vrel = sp.v[i] + sp.w[i].cross(lever);
+        const PairCoefficients& pc = lw.pair(sp.material[i], Material::steel);
+        const ContactForce cf = contact_force(lw, pc, geo, vrel, mi, sp.radius_m[i], shear, history_dt);
+        f += cf.force;
+        tq += lever.cross(cf.force);
+        if (roll && pc.rolling_friction > 0.0) {
+          Vec3& m_r = k >= 0 ? sp.slot_rolling[i][static_cast<std::size_t>(k)] : scratch_rolling;
+          if (fresh) m_r.setZero();
+          rolling_torque(pc, cf, geo.normal, sp.w[i], sp.radius_m[i], m_r, history_dt);
+          tq += m_r;
+        }
+      }
+      release_unused_slots(slots, used);
+      for (std::uint32_t p = q_start[i]; p < q_start[i + 1]; ++p) {
+        if (q_active[p]) {
+          f += q_force[p].force;
+          tq += q_force[p].torque_i;
+        }
+      }
+      for (std::uint32_t k = q_rev_start[i]; k < q_rev_start[i + 1]; ++k) {
+        const std::uint32_t p = q_rev[k];
+        if (q_active[p]) {
+          const SpherePairForce& pf = q_force[p];
+          f -= pf.force;
+          if (roll) {
+            tq += pf.lever_ratio * (pf.torque_i - q_rolling[p]) - q_rolling[p];
+          } else {
+            tq += pf.lever_ratio * pf.torque_i;
+          }
+        }
+      }
+      if (ns > 0) {
+        for (std::uint32_t p = pl.sg_start[i]; p < pl.sg_start[i + 1]; ++p) {
+          if (pl.sg_active[p]) {
+            f += pl.sg_force[p].force;
+            tq += pl.sg_force[p].torque;
+          }
+        }
+      }
+      sp.force[i] = f;
+      sp.torque[i] = tq;
+    }
+
+    if (ns > 0) {
+      // 5. segments: walls and bars, and the gather of their pairs, as forces on the two nodes.
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
+        const auto seg = static_cast<std::uint32_t>(gg);
+        const std::uint32_t a = st.seg_node[seg];
+        Vec3 fa = Vec3::Zero();
+        Vec3 fb = Vec3::Zero();
+        const int noc = segment_obstacles(s.box, st, seg, oc);
+        unsigned used = 0;
+        SegmentSlots& slots = st.seg_slots[seg];
+        const double R = st.segment_radius_m(seg);
+        for (int c = 0; c < noc; ++c) {
+          const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
+          bool fresh = false;
+          const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
+          ObstacleSlot scratch;
+          ObstacleSlot& h = k >= 0 ? slots[static_cast<std::size_t>(k)] : scratch;
+          const double t = geo.t_a;
+          const Vec3 vrel = (1.0 - t) * st.v[a] + t * st.v[a + 1];
+          const PairCoefficients& pc = lw.pair(Material::straw, Material::steel);
+          const ContactForce cf = contact_force(lw, pc, geo, vrel, st.segment_point_mass(seg, t), R, h.shear, history_dt);
+          fa += (1.0 - t) * cf.force;
+          fb += t * cf.force;
+        }
+        release_unused_slots(slots, used);
+        for (std::uint32_t k = pl.sg_rev_start[seg]; k < pl.sg_rev_start[seg + 1]; ++k) {
+          const std::uint32_t p = pl.sg_rev[k];
+          if (pl.sg_active[p]) {
+            const double t = pl.sg_force[p].t;
+            fa -= (1.0 - t) * pl.sg_force[p].force;
+            fb -= t * pl.sg_force[p].force;
+          }
+        }
+        for (std::uint32_t k = pl.gg_rev_start[seg]; k < pl.gg_rev_start[seg + 1]; ++k) {
+          const std::uint32_t e = pl.gg_rev[k];
+          const std::uint32_t p = e >> 1;
+          if (!pl.gg_active[p]) continue;
+          const SegmentPairForce& pf = pl.gg_force[p];
+          if (e & 1u) {
+            fa -= (1.0 - pf.t_b) * pf.force;
+            fb -= pf.t_b * pf.force;
+          } else {
+            fa += (1.0 - pf.t_a) * pf.force;
+            fb += pf.t_a * pf.force;
+          }
+        }
+        st.seg_fa[seg] = fa;
+        st.seg_fb[seg] = fb;
+      }
+
+      // 6. straws: node forces = gravity + external + contacts + internal springs.
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
+        const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
+        const std::uint32_t first = m.first_node;
+        const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
+        for (std::uint32_t j = 0; j < m.node_count; ++j) {
+          const std::uint32_t node = first + j;
+          Vec3 f = st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node];
+          if (j > 0) f += st.seg_fb[seg0 + j - 1];
+          if (j + 1 < m.node_count) f += st.seg_fa[seg0 + j];
+          st.force[node] = f;
+        }
+        add_straw_internal_forces(m, &st.x[first], &st.v[first], &st.force[first]);
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------- energy
+
+double contact_energy_j(const SimulationState& s) {
+  const SphereStore& sp = s.spheres;
+  const StrawStore& st = s.straws;
+  const PairLists& pl = s.pairs;
+  const ContactLaw& lw = s.law;
+  auto energy = [&lw](Material a, Material b, const ContactGeometry& geo, double r_eff) {
+    return normal_spring(lw, lw.pair(a, b), geo.overlap, r_eff).energy_j;
+  };
+  double e = 0.0;
+  ObstacleContacts oc;
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    const int noc = sphere_obstacles(s.box, sp.x[i], sp.radius_m[i], oc);
+    for (int c = 0; c < noc; ++c) {
+      e += energy(sp.material[i], Material::steel, oc[static_cast<std::size_t>(c)].geometry, sp.radius_m[i]);
+    }
+    for (std::uint32_t p = pl.ss_start[i]; p < pl.ss_start[i + 1]; ++p) {
+      const std::uint32_t j = pl.ss_j[p];
+      SpherePair c;
+      if (sphere_pair(s.period.minimum_image(sp.x[i] - sp.x[j]), sp.radius_m[i], sp.radius_m[j], sp.mass_kg[i],
+                      sp.mass_kg[j], c)) {
+        e += energy(sp.material[i], sp.material[j], c.geo, c.r_eff);
+      }
+    }
+    if (st.segment_count() == 0) continue;
+    for (std::uint32_t p = pl.sg_start[i]; p < pl.sg_start[i + 1]; ++p) {
+      SphereSegmentPair c;
+      if (sphere_segment_pair(s, i, pl.sg_seg[p], c)) e += energy(sp.material[i], Material::straw, c.geo, c.r_eff);
+    }
+  }
+  for (std::uint32_t seg = 0; seg < st.segment_count(); ++seg) {
+    const int noc = segment_obstacles(s.box, st, seg, oc);
+    for (int c = 0; c < noc; ++c) {
+      e += energy(Material::straw, Material::steel, oc[static_cast<std::size_t>(c)].geometry, st.segment_radius_m(seg));
+    }
+  }
+  for (std::size_t p = 0; p < pl.gg_a.size(); ++p) {
+    SegmentPair c;
+    if (segment_pair(s, pl.gg_a[p], pl.gg_b[p], c)) e += energy(Material::straw, Material::straw, c.geo, c.r_eff);
+  }
+  return e;
+}
+
+}  // namespace winnow::engine

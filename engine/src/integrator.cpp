@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+#include "integrator.hpp"
+
+#include "validation.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace winnow::engine {
+
+double kick_drift(SimulationState& s, double dt_step, bool& ok) {
+  const double h = 0.5 * dt_step;
+  SphereStore& sp = s.spheres;
+  StrawStore& st = s.straws;
+  const LateralPeriod& period = s.period;
+  double max_d2 = 0.0;
+  const auto ni = static_cast<std::ptrdiff_t>(sp.size());
+  const auto nni = static_cast<std::ptrdiff_t>(st.node_count());
+  const double limit = s.min_radius / dt_step;
+  const double limit2 = limit * limit;
+  int bad = 0;
+#pragma omp parallel num_threads(s.threads) reduction(max : max_d2) reduction(| : bad)
+  {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
+      sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
+      bad |= !(sp.v[i].squaredNorm() <= limit2);
+      sp.x[i] += dt_step * sp.v[i];
+      if (period.periodic) period.wrap(sp.x[i]);
+      const double d2 = period.minimum_image(sp.x[i] - sp.x_at_build[i]).squaredNorm();
+      max_d2 = std::max(max_d2, d2);
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      if (st.fixed[j]) continue;
+      st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+      bad |= !(st.v[j].squaredNorm() <= limit2);
+      st.x[j] += dt_step * st.v[j];
+      max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
+    }
+  }
+  ok = bad == 0;
+  return max_d2;
+}
+
+bool kick(SimulationState& s, double dt_step) {
+  const double h = 0.5 * dt_step;
+  SphereStore& sp = s.spheres;
+  StrawStore& st = s.straws;
+  const auto ni = static_cast<std::ptrdiff_t>(sp.size());
+  const auto nni = static_cast<std::ptrdiff_t>(st.node_count());
+  const double limit = s.min_radius / dt_step;
+  const double limit2 = limit * limit;
+  int bad = 0;
+#pragma omp parallel num_threads(s.threads) reduction(| : bad)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
+      sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
+      const double r = sp.radius_m[i];
+      bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
+      const auto j = static_cast<std::size_t>(jj);
+      if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+      bad |= !(st.v[j].squaredNorm() <= limit2);
+    }
+  }
+  return bad == 0;
+}
+
+void fail_unstable(const SimulationState& s, double dt_step) {
+  const SphereStore& sp = s.spheres;
+  const StrawStore& st = s.straws;
+  const double limit = s.min_radius / dt_step;
+  // Appends only (GCC 12 warns falsely about chains of std::string operator+).
+  std::string what;
+  auto add_vec = [&what](const Vec3& v) {
+    what += '(';
+    what += detail::number_text(v.x());
+    what += ", ";
+    what += detail::number_text(v.y());
+    what += ", ";
+    what += detail::number_text(v.z());
+    what += ')';
+  };
+  bool found = false;
+  for (std::size_t i = 0; i < sp.size() && !found; ++i) {
+    const bool finite = sp.x[i].allFinite() && sp.v[i].allFinite() && sp.w[i].allFinite();
+    if (!finite || !(sp.v[i].norm() <= limit && sp.radius_m[i] * sp.w[i].norm() <= limit)) {
+      found = true;
+      what += "sphere id ";
+      what += std::to_string(sp.id[i]);
+      what += " at ";
+      add_vec(sp.x[i]);
+      what += " with velocity ";
+      add_vec(sp.v[i]);
+      what += " m/s, angular velocity ";
+      add_vec(sp.w[i]);
+      what += " rad/s";
+    }
+  }
+  for (std::size_t k = 0; k < st.straw_count() && !found; ++k) {
+    const StrawModel& m = st.models[k];
+    for (std::uint32_t j = 0; j < m.node_count && !found; ++j) {
+      const std::uint32_t node = m.first_node + j;
+      if (!(st.x[node].allFinite() && st.v[node].allFinite() && st.v[node].norm() <= limit)) {
+        found = true;
+        what += "straw id ";
+        what += std::to_string(st.id[k]);
+        what += " node ";
+        what += std::to_string(j);
+        what += " at ";
+        add_vec(st.x[node]);
+        what += " with velocity ";
+        add_vec(st.v[node]);
+        what += " m/s";
+      }
+    }
+  }
+  std::string message = "winnow engine: numerical blow-up at step ";
+  message += std::to_string(s.steps + 1);
+  message += " (t = ";
+  message += detail::number_text(s.time + dt_step);
+  message += " s, dt = ";
+  message += detail::number_text(dt_step);
+  message += " s): ";
+  message += what;
+  message += " is not finite or moves more than ";
+  message += detail::number_text(s.min_radius);
+  message += " m (the smallest body radius) in one step; the time step is too large for some contact or spring";
+  throw std::runtime_error(message);
+}
+
+void remove_passed(SimulationState& s, Observer* observer) {
+  const double depth = s.config.pass_depth_m;
+  SphereStore& sp = s.spheres;
+  std::vector<std::uint8_t> keep;  // allocated only in a step where some sphere leaves
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    if (sp.x[i].z() < -(sp.radius_m[i] + depth)) {
+      if (observer) observer->on_passed(PassedBody{s.time, BodyKind::sphere, sp.id[i], sp.mass_kg[i]});
+      if (keep.empty()) keep.assign(sp.size(), 1);
+      keep[i] = 0;
+    }
+  }
+  if (!keep.empty() && sp.keep_only(keep)) s.need_rebuild = true;
+  // Straws: every node below −pass_depth.
+  StrawStore& st = s.straws;
+  std::vector<std::uint8_t> drop;  // likewise
+  for (std::size_t k = 0; k < st.straw_count(); ++k) {
+    const StrawModel& m = st.models[k];
+    bool below = true;
+    for (std::uint32_t j = 0; j < m.node_count && below; ++j) below = st.x[m.first_node + j].z() < -depth;
+    if (below) {
+      if (observer) observer->on_passed(PassedBody{s.time, BodyKind::straw, st.id[k], st.mass_kg[k]});
+      if (drop.empty()) drop.assign(st.straw_count(), 0);
+      drop[k] = 1;
+    }
+  }
+  if (!drop.empty()) {
+    st.erase(drop);
+    s.need_rebuild = true;
+  }
+  // Keep the lists consistent with the storage (potential_energy, neighbour_pairs read them).
+  if (s.need_rebuild) s.rebuild();
+}
+
+}  // namespace winnow::engine

@@ -1,0 +1,338 @@
+// SPDX-License-Identifier: MIT
+#include "pair_lists.hpp"
+
+#include "winnow/engine/contact_geometry.hpp"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+namespace winnow::engine {
+
+// ---------------------------------------------------------------- the search
+
+bool SearchScene::sphere_pair_near(std::size_t i, std::size_t j) const {
+  const Vec3 d = period.minimum_image(spheres.x[i] - spheres.x[j]);
+  const double reach = spheres.radius_m[i] + spheres.radius_m[j] + skin_m;
+  return d.squaredNorm() < reach * reach;
+}
+
+bool SearchScene::sphere_segment_near(std::size_t i, std::uint32_t g) const {
+  const std::uint32_t a = straws.seg_node[g];
+  const Vec3& xi = spheres.x[i];
+  const Vec3 shift = period.image_shift(xi - straws.segment_midpoint(g));
+  const Vec3 p0 = straws.x[a] - shift;
+  const Vec3 d = straws.x[a + 1] - straws.x[a];
+  const double t = closest_parameter_on_segment(xi, p0, d);
+  const double reach = spheres.radius_m[i] + straws.segment_radius_m(g) + skin_m;
+  return (xi - (p0 + t * d)).squaredNorm() < reach * reach;
+}
+
+bool SearchScene::segment_pair_near(std::uint32_t g, std::uint32_t h) const {
+  if (straws.adjacent(g, h)) return false;
+  const std::vector<Vec3>& nx = straws.x;
+  const std::uint32_t a = straws.seg_node[g], b = straws.seg_node[h];
+  const Vec3 shift = period.image_shift(straws.segment_midpoint(g) - straws.segment_midpoint(h));
+  const Vec3 q0 = nx[b] - shift;
+  const Vec3 q1 = nx[b + 1] - shift;
+  const Vec3 d1 = nx[a + 1] - nx[a];
+  const Vec3 d2 = q1 - q0;
+  const SegmentClosestPoints cp = segment_closest_points(nx[a], d1, q0, d2);
+  const double reach = straws.segment_radius_m(g) + straws.segment_radius_m(h) + skin_m;
+  return ((nx[a] + cp.s * d1) - (q0 + cp.t * d2)).squaredNorm() < reach * reach;
+}
+
+void SearchScene::setup_grids(NeighbourGrid& sgrid, NeighbourGrid& ggrid, std::vector<Vec3>& mids) const {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (const Vec3& x : spheres.x) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  const std::size_t ns = straws.segment_count();
+  mids.resize(ns);
+  double reach = 0.0;  // largest half length + radius of a segment, as it is now
+  for (std::uint32_t g = 0; g < ns; ++g) {
+    const std::uint32_t a = straws.seg_node[g];
+    Vec3 mid = straws.segment_midpoint(g);
+    reach = std::max(reach, 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g));
+    if (period.periodic) period.wrap(mid);
+    mids[g] = mid;
+    lo = lo.cwiseMin(mid);
+    hi = hi.cwiseMax(mid);
+  }
+  if (!(lo.z() <= hi.z())) {
+    lo.setZero();
+    hi.setZero();
+  }
+  for (int a = 0; a < 2; ++a) {
+    const double len = a == 0 ? period.length_x_m : period.length_y_m;
+    if (period.periodic) {
+      lo[a] = 0.0;
+      hi[a] = len;
+    } else {
+      lo[a] = std::max(lo[a], 0.0);
+      hi[a] = std::min(std::max(hi[a], lo[a]), len);
+    }
+  }
+  double r_max = 0.0;
+  for (double r : spheres.radius_m) r_max = std::max(r_max, r);
+  const std::array<bool, 3> per{period.periodic, period.periodic, false};
+  sgrid.setup(lo, hi, per, 2.0 * r_max + skin_m, std::max<std::size_t>(2 * spheres.size() + 64, 64));
+  const double seg_cell = std::max(2.0 * reach, reach + r_max) + skin_m;
+  ggrid.setup(lo, hi, per, seg_cell, std::max<std::size_t>(2 * ns + 64, 64));
+}
+
+void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid, const std::vector<Vec3>& mids,
+                         Found& out) const {
+  const std::size_t n = spheres.size();
+  const std::size_t ns = straws.segment_count();
+  const std::vector<Vec3>& sx = spheres.x;
+  out.ss_start.assign(n + 1, 0);
+  out.ss_j.clear();
+  std::array<std::uint32_t, 27> cells{};
+  const std::vector<std::uint32_t>& sitems = sgrid.items();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int nc = sgrid.neighbour_cells(sgrid.cell_of(sx[i]), cells);
+    const std::size_t row_begin = out.ss_j.size();
+    for (int c = 0; c < nc; ++c) {
+      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
+      for (std::uint32_t k = sgrid.begin(cell); k < sgrid.end(cell); ++k) {
+        const std::uint32_t j = sitems[k];
+        if (j > i && sphere_pair_near(i, j)) out.ss_j.push_back(j);
+      }
+    }
+    std::sort(out.ss_j.begin() + static_cast<std::ptrdiff_t>(row_begin), out.ss_j.end());
+    out.ss_start[i + 1] = static_cast<std::uint32_t>(out.ss_j.size());
+  }
+  out.sg_start.assign(n + 1, 0);
+  out.sg_seg.clear();
+  out.gg_a.clear();
+  out.gg_b.clear();
+  if (ns == 0) return;
+  // Bounding sphere of each segment's capsule about its midpoint (half length + radius): a
+  // candidate whose bounding spheres are further apart than the skin cannot pass the exact
+  // capsule test, so it is rejected before the closest-point computation (same lists).
+  std::vector<double> bound(ns);
+  for (std::uint32_t g = 0; g < ns; ++g) {
+    const std::uint32_t a = straws.seg_node[g];
+    bound[g] = 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g);
+  }
+  constexpr double bound_margin = 1.0 + 1e-9;  // keep borderline pairs for the exact test
+  const std::vector<std::uint32_t>& gitems = ggrid.items();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int nc = ggrid.neighbour_cells(ggrid.cell_of(sx[i]), cells);
+    const std::size_t row_begin = out.sg_seg.size();
+    for (int c = 0; c < nc; ++c) {
+      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
+      for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
+        const std::uint32_t g = gitems[k];
+        const double far = (spheres.radius_m[i] + bound[g] + skin_m) * bound_margin;
+        if (period.minimum_image(sx[i] - mids[g]).squaredNorm() > far * far) continue;
+        if (sphere_segment_near(i, g)) out.sg_seg.push_back(g);
+      }
+    }
+    std::sort(out.sg_seg.begin() + static_cast<std::ptrdiff_t>(row_begin), out.sg_seg.end());
+    out.sg_start[i + 1] = static_cast<std::uint32_t>(out.sg_seg.size());
+  }
+  for (std::uint32_t g = 0; g < ns; ++g) {
+    const int nc = ggrid.neighbour_cells(ggrid.cell_of(mids[g]), cells);
+    const std::size_t row_begin = out.gg_b.size();
+    for (int c = 0; c < nc; ++c) {
+      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
+      for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
+        const std::uint32_t h = gitems[k];
+        if (h <= g) continue;
+        const double far = (bound[g] + bound[h] + skin_m) * bound_margin;
+        if (period.minimum_image(mids[g] - mids[h]).squaredNorm() > far * far) continue;
+        if (segment_pair_near(g, h)) out.gg_b.push_back(h);
+      }
+    }
+    std::sort(out.gg_b.begin() + static_cast<std::ptrdiff_t>(row_begin), out.gg_b.end());
+    out.gg_a.resize(out.gg_b.size(), g);
+  }
+}
+
+// ---------------------------------------------------------------- the lists
+
+void PairLists::rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m) {
+  const SearchScene scene{spheres, straws, period, skin_m};
+  scene.setup_grids(m_sphere_grid, m_segment_grid, m_seg_mid);
+  // Sort the spheres by grid cell (stable), carrying every per-sphere array.
+  const std::size_t n = spheres.size();
+  m_cell.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m_cell[i] = m_sphere_grid.cell_of(spheres.x[i]);
+  m_sphere_grid.bin_cells(m_cell.data(), n);
+  spheres.permute(m_sphere_grid.items());  // items: new → old
+  // After the sort, storage index i is the i-th item of the grid: rebin as identity.
+  for (std::size_t i = 0; i < n; ++i) m_cell[i] = m_sphere_grid.cell_of(spheres.x[i]);
+  m_sphere_grid.bin_cells(m_cell.data(), n);
+  m_segment_grid.bin(m_seg_mid.data(), straws.segment_count());
+
+  scene.search(m_sphere_grid, m_segment_grid, m_seg_mid, m_found);
+  transfer_sphere_history(spheres, spheres.rolling);
+  transfer_segment_history(spheres, straws);
+  build_reverse_indices(n, straws.segment_count());
+  spheres.x_at_build = spheres.x;
+  straws.x_at_build = straws.x;
+  m_list_sphere_id = spheres.id;
+  m_list_seg_key = straws.seg_key;
+}
+
+void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling) {
+  const std::size_t n = spheres.size();
+  const std::vector<std::uint32_t>& new_start = m_found.ss_start;
+  const std::vector<std::uint32_t>& new_j = m_found.ss_j;
+  std::uint32_t max_id = 0;
+  for (std::uint32_t id : m_list_sphere_id) max_id = std::max(max_id, id);
+  for (std::uint32_t id : spheres.id) max_id = std::max(max_id, id);
+  m_old_row_of_id.assign(static_cast<std::size_t>(max_id) + 1, -1);
+  for (std::size_t r = 0; r < m_list_sphere_id.size(); ++r) m_old_row_of_id[m_list_sphere_id[r]] = static_cast<std::int32_t>(r);
+  const std::size_t np = new_j.size();
+  m_new_shear.assign(np, Vec3::Zero());
+  if (rolling) m_new_rolling.assign(np, Vec3::Zero());
+  m_new_active.assign(np, 0);
+  const bool have_old = !ss_start.empty() && ss_start.size() == m_list_sphere_id.size() + 1;
+  if (have_old) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = new_start[i]; p < new_start[i + 1]; ++p) {
+        const std::int32_t oa = m_old_row_of_id[spheres.id[i]];
+        const std::int32_t ob = m_old_row_of_id[spheres.id[new_j[p]]];
+        if (oa < 0 || ob < 0) continue;
+        const auto owner = static_cast<std::uint32_t>(std::min(oa, ob));
+        const auto other = static_cast<std::uint32_t>(std::max(oa, ob));
+        for (std::uint32_t q = ss_start[owner]; q < ss_start[owner + 1]; ++q) {
+          if (ss_j[q] == other) {
+            if (ss_active[q]) {
+              // The stored history belongs to the old (owner, other) orientation.
+              const double sign = (oa == static_cast<std::int32_t>(owner)) ? 1.0 : -1.0;
+              m_new_shear[p] = sign * ss_shear[q];
+              if (rolling) m_new_rolling[p] = sign * ss_rolling[q];
+              m_new_active[p] = 1;
+            }
+            break;
+          }
+        }
+      }
+    }
+  }
+  ss_start.swap(m_found.ss_start);
+  ss_j.swap(m_found.ss_j);
+  ss_shear.swap(m_new_shear);
+  ss_rolling.swap(m_new_rolling);
+  ss_active.swap(m_new_active);
+  ss_force.resize(ss_j.size());
+}
+
+void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws) {
+  // Old active pairs, keyed by stable ids, sorted; new pairs look theirs up.
+  struct Entry {
+    std::uint64_t a, b;
+    Vec3 shear;
+    bool operator<(const Entry& o) const { return a < o.a || (a == o.a && b < o.b); }
+  };
+  std::vector<Entry> old;
+  if (sg_start.size() == m_list_sphere_id.size() + 1) {
+    for (std::size_t r = 0; r + 1 < sg_start.size(); ++r) {
+      for (std::uint32_t p = sg_start[r]; p < sg_start[r + 1]; ++p) {
+        if (sg_active[p]) old.push_back({m_list_sphere_id[r], m_list_seg_key[sg_seg[p]], sg_shear[p]});
+      }
+    }
+  }
+  std::sort(old.begin(), old.end());
+  // The history the old active pair with stable key (a, b) left, if there was one.
+  auto find_old = [&old](std::uint64_t a, std::uint64_t b) -> const Entry* {
+    const auto it = std::lower_bound(old.begin(), old.end(), Entry{a, b, Vec3::Zero()});
+    return it != old.end() && it->a == a && it->b == b ? &*it : nullptr;
+  };
+  const std::vector<std::uint32_t>& sg_start_new = m_found.sg_start;
+  const std::vector<std::uint32_t>& sg_seg_new = m_found.sg_seg;
+  const std::size_t np = sg_seg_new.size();
+  std::vector<Vec3> shear(np, Vec3::Zero());
+  std::vector<std::uint8_t> active(np, 0);
+  for (std::size_t i = 0; i + 1 < sg_start_new.size(); ++i) {
+    for (std::uint32_t p = sg_start_new[i]; p < sg_start_new[i + 1]; ++p) {
+      if (const Entry* e = find_old(spheres.id[i], straws.seg_key[sg_seg_new[p]])) {
+        shear[p] = e->shear;
+        active[p] = 1;
+      }
+    }
+  }
+  sg_start.swap(m_found.sg_start);
+  sg_seg.swap(m_found.sg_seg);
+  sg_shear.swap(shear);
+  sg_active.swap(active);
+  sg_force.resize(sg_seg.size());
+
+  old.clear();
+  for (std::size_t p = 0; p < gg_a.size(); ++p) {
+    if (gg_active[p]) old.push_back({m_list_seg_key[gg_a[p]], m_list_seg_key[gg_b[p]], gg_shear[p]});
+  }
+  std::sort(old.begin(), old.end());
+  const std::vector<std::uint32_t>& new_a = m_found.gg_a;
+  const std::vector<std::uint32_t>& new_b = m_found.gg_b;
+  const std::size_t nq = new_a.size();
+  std::vector<Vec3> gshear(nq, Vec3::Zero());
+  std::vector<std::uint8_t> gactive(nq, 0);
+  for (std::size_t p = 0; p < nq; ++p) {
+    if (const Entry* e = find_old(straws.seg_key[new_a[p]], straws.seg_key[new_b[p]])) {
+      gshear[p] = e->shear;
+      gactive[p] = 1;
+    }
+  }
+  gg_a.swap(m_found.gg_a);
+  gg_b.swap(m_found.gg_b);
+  gg_shear.swap(gshear);
+  gg_active.swap(gactive);
+  gg_force.resize(gg_a.size());
+}
+
+namespace {
+
+// start/index of the entries of each owner (a counting sort of `owner`, stable).
+void counting_index(const std::vector<std::uint32_t>& owner, std::size_t n, std::vector<std::uint32_t>& start,
+                    std::vector<std::uint32_t>& index) {
+  start.assign(n + 1, 0);
+  for (std::uint32_t o : owner) ++start[o + 1];
+  for (std::size_t k = 1; k <= n; ++k) start[k] += start[k - 1];
+  index.resize(owner.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t p = 0; p < owner.size(); ++p) index[fill[owner[p]]++] = static_cast<std::uint32_t>(p);
+}
+
+}  // namespace
+
+void PairLists::build_reverse_indices(std::size_t sphere_count, std::size_t ns) {
+  counting_index(ss_j, sphere_count, ss_rev_start, ss_rev);
+  counting_index(sg_seg, ns, sg_rev_start, sg_rev);
+  // Segment–segment: each pair appears under both segments; entry = 2·pair + side.
+  gg_rev_start.assign(ns + 1, 0);
+  for (std::size_t p = 0; p < gg_a.size(); ++p) {
+    ++gg_rev_start[gg_a[p] + 1];
+    ++gg_rev_start[gg_b[p] + 1];
+  }
+  for (std::size_t k = 1; k <= ns; ++k) gg_rev_start[k] += gg_rev_start[k - 1];
+  gg_rev.resize(2 * gg_a.size());
+  std::vector<std::uint32_t> fill(gg_rev_start.begin(), gg_rev_start.end() - 1);
+  for (std::size_t p = 0; p < gg_a.size(); ++p) {
+    gg_rev[fill[gg_a[p]]++] = static_cast<std::uint32_t>(2 * p);
+    gg_rev[fill[gg_b[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+  }
+}
+
+std::size_t PairLists::memory_bytes() const {
+  std::size_t b = m_sphere_grid.memory_bytes() + m_segment_grid.memory_bytes() + bytes_of(m_seg_mid) + bytes_of(m_cell);
+  b += bytes_of(ss_start) + bytes_of(ss_j) + bytes_of(ss_rev_start) + bytes_of(ss_rev) + bytes_of(ss_shear);
+  b += bytes_of(ss_rolling) + bytes_of(ss_active) + bytes_of(ss_force) + bytes_of(m_list_sphere_id);
+  b += bytes_of(sg_start) + bytes_of(sg_seg) + bytes_of(sg_rev_start) + bytes_of(sg_rev) + bytes_of(sg_shear);
+  b += bytes_of(sg_active) + bytes_of(sg_force);
+  b += bytes_of(gg_a) + bytes_of(gg_b) + bytes_of(gg_rev_start) + bytes_of(gg_rev) + bytes_of(gg_shear);
+  b += bytes_of(gg_active) + bytes_of(gg_force) + bytes_of(m_list_seg_key);
+  for (const auto* v : {&m_found.ss_start, &m_found.ss_j, &m_found.sg_start, &m_found.sg_seg, &m_found.gg_a, &m_found.gg_b}) {
+    b += bytes_of(*v);
+  }
+  b += bytes_of(m_new_shear) + bytes_of(m_new_rolling) + bytes_of(m_new_active) + bytes_of(m_old_row_of_id);
+  return b;
+}
+
+}  // namespace winnow::engine

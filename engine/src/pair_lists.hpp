@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The neighbour lists of the three pair types (half lists: each pair once), the tangential
+// history each pair carries, the per-pair force slots the contact pass fills, and the reverse
+// indices the gathers read. A rebuild lays the cell grids over the bodies, sorts the spheres by
+// cell, searches, and carries every active pair's history over to the new lists by stable ids
+// (sphere id, segment key), so a rebuild never changes a contact.
+//
+// Layout: sphere–sphere pairs in rows by the first sphere (ss_start/ss_j), sphere–segment pairs
+// in rows by the sphere (sg_start/sg_seg), segment–segment pairs as a flat list (gg_a < gg_b).
+
+#include "lateral_period.hpp"
+#include "sphere_store.hpp"
+#include "straw_store.hpp"
+#include "winnow/engine/neighbour_grid.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace winnow::engine {
+
+/// Force and torque on the first sphere of a sphere–sphere pair. The second gets −force and the
+/// torque lever_ratio · (torque_i − M_r) − M_r (same lever direction, its own lever length
+/// a_j = lever_ratio · a_i; M_r the rolling torque, 0 without rolling resistance).
+struct SpherePairForce {
+  Vec3 force;
+  Vec3 torque_i;
+  double lever_ratio;
+};
+/// Force and torque on the sphere of a sphere–segment pair, and the segment's axis parameter.
+struct SphereSegmentForce {
+  Vec3 force;
+  Vec3 torque;
+  double t;
+};
+/// Force on the first segment of a segment–segment pair and the two axis parameters.
+struct SegmentPairForce {
+  Vec3 force;
+  double t_a;
+  double t_b;
+};
+
+/// What the neighbour search reads: the bodies, the lateral boundary and the Verlet skin.
+struct SearchScene {
+  const SphereStore& spheres;
+  const StrawStore& straws;
+  const LateralPeriod& period;
+  double skin_m;
+
+  [[nodiscard]] bool sphere_pair_near(std::size_t i, std::size_t j) const;
+  [[nodiscard]] bool sphere_segment_near(std::size_t i, std::uint32_t g) const;
+  [[nodiscard]] bool segment_pair_near(std::uint32_t g, std::uint32_t h) const;
+  /// Lays both grids over the bodies' current extent and computes the segment midpoints.
+  void setup_grids(NeighbourGrid& sphere_grid, NeighbourGrid& segment_grid, std::vector<Vec3>& mids) const;
+
+  /// The three lists found by a grid search at the current positions.
+  struct Found {
+    std::vector<std::uint32_t> ss_start, ss_j, sg_start, sg_seg, gg_a, gg_b;
+  };
+  /// Grid search (grids set up and binned: spheres by storage index, segments by midpoint).
+  void search(const NeighbourGrid& sphere_grid, const NeighbourGrid& segment_grid, const std::vector<Vec3>& mids,
+              Found& out) const;
+};
+
+class PairLists {
+ public:
+  // Sphere–sphere.
+  std::vector<std::uint32_t> ss_start, ss_j, ss_rev_start, ss_rev;
+  std::vector<Vec3> ss_shear, ss_rolling;  ///< tangential and rolling histories
+  std::vector<std::uint8_t> ss_active;
+  std::vector<SpherePairForce> ss_force;
+  // Sphere–segment.
+  std::vector<std::uint32_t> sg_start, sg_seg, sg_rev_start, sg_rev;
+  std::vector<Vec3> sg_shear;
+  std::vector<std::uint8_t> sg_active;
+  std::vector<SphereSegmentForce> sg_force;
+  // Segment–segment; gg_rev entries are 2·pair + side (side 1: the segment is gg_b).
+  std::vector<std::uint32_t> gg_a, gg_b, gg_rev_start, gg_rev;
+  std::vector<Vec3> gg_shear;
+  std::vector<std::uint8_t> gg_active;
+  std::vector<SegmentPairForce> gg_force;
+
+  /// Full rebuild: sorts `spheres` by cell, searches, carries the histories over, and records
+  /// the positions the skin is measured from.
+  void rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m);
+  [[nodiscard]] std::size_t memory_bytes() const;
+
+ private:
+  void transfer_sphere_history(const SphereStore& spheres, bool rolling);
+  void transfer_segment_history(const SphereStore& spheres, const StrawStore& straws);
+  void build_reverse_indices(std::size_t sphere_count, std::size_t segment_count);
+
+  NeighbourGrid m_sphere_grid, m_segment_grid;
+  std::vector<Vec3> m_seg_mid;
+  std::vector<std::uint32_t> m_cell;               ///< scratch for the sphere sort
+  std::vector<std::uint32_t> m_list_sphere_id;     ///< sphere ids at the last build, by row
+  std::vector<std::uint64_t> m_list_seg_key;       ///< segment keys at the last build
+  SearchScene::Found m_found;                      ///< scratch for the new lists
+  std::vector<Vec3> m_new_shear, m_new_rolling;    ///< scratch
+  std::vector<std::uint8_t> m_new_active;          ///< scratch
+  std::vector<std::int32_t> m_old_row_of_id;       ///< scratch
+};
+
+}  // namespace winnow::engine

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// What one Simulation holds, room by room: the settings it was built from and the pair table of
+// its contact law, the box, the lateral boundary, the sphere and straw stores, and the pair
+// lists. Each room's code is in its own file (sphere_store, straw_store, pair_lists,
+// contact_pass, integrator); simulation.cpp holds the public API and the time step.
+
+#include "lateral_period.hpp"
+#include "pair_lists.hpp"
+#include "sphere_store.hpp"
+#include "straw_store.hpp"
+#include "winnow/engine/box.hpp"
+#include "winnow/engine/config.hpp"
+#include "winnow/engine/contact_law.hpp"
+
+#include <cstdint>
+#include <limits>
+
+namespace winnow::engine {
+
+struct SimulationState {
+  SimulationConfig config;
+  ContactLaw law;
+  Box box;
+  LateralPeriod period;
+  double dt = 0.0;
+  double time = 0.0;
+  std::uint64_t steps = 0;
+  int threads = 1;
+  double skin = 0.0;
+  double background_damping = 0.0;  ///< drag rate [1/s] on velocities relative to the box
+  bool need_rebuild = true;
+  // Smallest radius of any body so far: a body that moves further than this in one step has
+  // run away (a numerical instability), see integrator.hpp.
+  double min_radius = std::numeric_limits<double>::infinity();
+
+  SphereStore spheres;
+  StrawStore straws;
+  PairLists pairs;
+
+  /// Gravity plus the box's inertial force per unit mass at time t (the box frame).
+  [[nodiscard]] Vec3 g_effective(double t) const {
+    return config.gravity_m_per_s2 - Vec3(0.0, 0.0, box.acceleration_m_per_s2(t));
+  }
+  void rebuild() {
+    pairs.rebuild(spheres, straws, period, skin);
+    need_rebuild = false;
+  }
+};
+
+}  // namespace winnow::engine
