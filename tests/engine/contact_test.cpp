@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace winnow::engine {
 namespace {
 
@@ -97,6 +99,72 @@ TEST(ContactLaw, HertzDampingGivesRequestedRestitution) {
     EXPECT_NEAR(hertz_restitution(hertz_damping_coefficient(e)), e, 1e-5);
   }
   EXPECT_EQ(hertz_damping_coefficient(1.0), 0.0);
+}
+
+// The normal spring's energy is the work of its force: W(δ) = ∫ F dδ, in closed form
+// W = (8/15) E* √R* δ^{5/2} (Hertz; Johnson 1985 eq. 4.23 integrated) and ½ k_n δ² (linear). Checked
+// for every material pair of the small and default experiments' contact settings (E = 1e7 Pa
+// grain/straw contacts on steel, R* of a 2 mm kernel and a 1.5 mm straw) over the overlaps a
+// settled bed and an impact reach (1e-7 to 1e-4 m).
+TEST(ContactLaw, ElasticEnergyIsTheWorkOfTheSpring) {
+  for (NormalModel model : {NormalModel::hertz, NormalModel::linear}) {
+    ContactSettings settings;
+    settings.normal_model = model;
+    settings.linear_normal_stiffness_n_per_m = 2.0e4;
+    for (MaterialProperties& m : settings.materials) m.youngs_modulus_pa = 1.0e7;
+    settings.materials[static_cast<std::size_t>(Material::steel)].youngs_modulus_pa = 2.0e11;
+    const ContactLaw law = ContactLaw::from_settings(settings);
+    for (std::size_t a = 0; a < material_count; ++a) {
+      for (std::size_t b = 0; b < material_count; ++b) {
+        const PairCoefficients& pc = law.pairs[a][b];
+        for (double r_eff : {0.002, 0.0015 * 0.002 / 0.0035, 0.00075}) {
+          for (double overlap : {1e-7, 1e-6, 1e-5, 1e-4}) {
+            const NormalSpring s = normal_spring(law, pc, overlap, r_eff);
+            const double closed = model == NormalModel::hertz
+                                      ? 8.0 / 15.0 * pc.effective_modulus_pa * std::sqrt(r_eff) * std::pow(overlap, 2.5)
+                                      : 0.5 * settings.linear_normal_stiffness_n_per_m * overlap * overlap;
+            // Two roundings apart: 1e-12 relative.
+            EXPECT_NEAR(s.energy_j, closed, 1e-12 * closed) << "model " << static_cast<int>(model) << " delta " << overlap;
+            // dW/dδ = F by a central difference with h = δ/1000: truncation ~ (h/δ)² ≈ 1e-6.
+            const double h = 1e-3 * overlap;
+            const double dw = (normal_spring(law, pc, overlap + h, r_eff).energy_j -
+                               normal_spring(law, pc, overlap - h, r_eff).energy_j) / (2.0 * h);
+            EXPECT_NEAR(dw, s.force, 1e-5 * s.force);
+            // The force the full law reports for a contact at rest is the spring's.
+            ContactGeometry g;
+            g.overlap = overlap;
+            Vec3 shear = Vec3::Zero();
+            const ContactForce cf = contact_force(law, pc, g, Vec3::Zero(), 1e-5, r_eff, shear, 1e-5);
+            EXPECT_EQ(cf.normal_force, s.force);
+            EXPECT_EQ(cf.elastic_energy_j, s.energy_j);
+          }
+        }
+      }
+    }
+  }
+}
+
+// The stability step the law gives for an impact (used by validate()) is the half period bound of
+// velocity Verlet at the stiffest moment of that impact: for e = 1, 2 √(m*/S_n(δ_max)) with δ_max
+// from energy balance ½ m* v² = W(δ_max).
+TEST(ContactLaw, HertzImpactStepAtTheDeepestOverlap) {
+  ContactSettings settings;
+  for (MaterialProperties& m : settings.materials) m.youngs_modulus_pa = 1.0e7;
+  for (auto& row : settings.pairs) {
+    for (PairProperties& p : row) p.restitution = 1.0;
+  }
+  const ContactLaw law = ContactLaw::from_settings(settings);
+  const PairCoefficients& pc = law.pair(Material::straw, Material::straw);
+  const double m = 2.0e-5, r = 7.5e-4, v = 3.0;
+  const double dt = hertz_impact_step_s(pc, m, r, v);
+  // δ_max by bisection of ½ m v² = W(δ), independent of the closed form inside the law.
+  double lo = 0.0, hi = 0.01;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (normal_spring(law, pc, mid, r).energy_j < 0.5 * m * v * v ? lo : hi) = mid;
+  }
+  const double stiffness = normal_spring(law, pc, lo, r).stiffness;
+  EXPECT_NEAR(dt, 2.0 * std::sqrt(m / stiffness), 1e-9 * dt);
 }
 
 TEST(ContactGeometry, SphereSphereOverlapAndNormal) {
