@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <utility>
 
 namespace winnow::engine {
 
@@ -224,66 +225,79 @@ void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling
   ss_force.resize(ss_j.size());
 }
 
-void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws) {
-  // Old active pairs, keyed by stable ids, sorted; new pairs look theirs up.
+namespace {
+
+/// The tangential histories of a list's active pairs, keyed by stable ids and sorted, so that a
+/// new list can look each of its pairs up (pairs whose bodies keep their stable ids).
+class KeyedHistory {
+ public:
+  void add(std::uint64_t a, std::uint64_t b, const Vec3& shear) { m_entries.push_back({a, b, shear}); }
+  void sort() { std::sort(m_entries.begin(), m_entries.end()); }
+  /// For each new pair p (stable key key_of(p)), the history the old list left, or zero.
+  template <class KeyOf>
+  void carry_over(std::size_t pair_count, KeyOf key_of, std::vector<Vec3>& shear, std::vector<std::uint8_t>& active) const {
+    shear.assign(pair_count, Vec3::Zero());
+    active.assign(pair_count, 0);
+    for (std::size_t p = 0; p < pair_count; ++p) {
+      const auto [a, b] = key_of(p);
+      const auto it = std::lower_bound(m_entries.begin(), m_entries.end(), Entry{a, b, Vec3::Zero()});
+      if (it != m_entries.end() && it->a == a && it->b == b) {
+        shear[p] = it->shear;
+        active[p] = 1;
+      }
+    }
+  }
+
+ private:
   struct Entry {
     std::uint64_t a, b;
     Vec3 shear;
     bool operator<(const Entry& o) const { return a < o.a || (a == o.a && b < o.b); }
   };
-  std::vector<Entry> old;
+  std::vector<Entry> m_entries;
+};
+
+}  // namespace
+
+void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws) {
+  // Sphere–segment pairs, keyed (sphere id, segment key).
+  KeyedHistory old;
   if (sg_start.size() == m_list_sphere_id.size() + 1) {
     for (std::size_t r = 0; r + 1 < sg_start.size(); ++r) {
       for (std::uint32_t p = sg_start[r]; p < sg_start[r + 1]; ++p) {
-        if (sg_active[p]) old.push_back({m_list_sphere_id[r], m_list_seg_key[sg_seg[p]], sg_shear[p]});
+        if (sg_active[p]) old.add(m_list_sphere_id[r], m_list_seg_key[sg_seg[p]], sg_shear[p]);
       }
     }
   }
-  std::sort(old.begin(), old.end());
-  // The history the old active pair with stable key (a, b) left, if there was one.
-  auto find_old = [&old](std::uint64_t a, std::uint64_t b) -> const Entry* {
-    const auto it = std::lower_bound(old.begin(), old.end(), Entry{a, b, Vec3::Zero()});
-    return it != old.end() && it->a == a && it->b == b ? &*it : nullptr;
-  };
-  const std::vector<std::uint32_t>& sg_start_new = m_found.sg_start;
-  const std::vector<std::uint32_t>& sg_seg_new = m_found.sg_seg;
-  const std::size_t np = sg_seg_new.size();
-  std::vector<Vec3> shear(np, Vec3::Zero());
-  std::vector<std::uint8_t> active(np, 0);
-  for (std::size_t i = 0; i + 1 < sg_start_new.size(); ++i) {
-    for (std::uint32_t p = sg_start_new[i]; p < sg_start_new[i + 1]; ++p) {
-      if (const Entry* e = find_old(spheres.id[i], straws.seg_key[sg_seg_new[p]])) {
-        shear[p] = e->shear;
-        active[p] = 1;
-      }
-    }
+  old.sort();
+  // The row (sphere) of each new pair.
+  std::vector<std::uint32_t> row(m_found.sg_seg.size());
+  for (std::uint32_t i = 0; i + 1 < m_found.sg_start.size(); ++i) {
+    for (std::uint32_t p = m_found.sg_start[i]; p < m_found.sg_start[i + 1]; ++p) row[p] = i;
   }
+  old.carry_over(
+      row.size(), [&](std::size_t p) { return std::pair<std::uint64_t, std::uint64_t>{spheres.id[row[p]], straws.seg_key[m_found.sg_seg[p]]}; },
+      m_new_shear, m_new_active);
   sg_start.swap(m_found.sg_start);
   sg_seg.swap(m_found.sg_seg);
-  sg_shear.swap(shear);
-  sg_active.swap(active);
+  sg_shear.swap(m_new_shear);
+  sg_active.swap(m_new_active);
   sg_force.resize(sg_seg.size());
 
-  old.clear();
+  // Segment–segment pairs, keyed (segment key, segment key).
+  KeyedHistory old_gg;
   for (std::size_t p = 0; p < gg_a.size(); ++p) {
-    if (gg_active[p]) old.push_back({m_list_seg_key[gg_a[p]], m_list_seg_key[gg_b[p]], gg_shear[p]});
+    if (gg_active[p]) old_gg.add(m_list_seg_key[gg_a[p]], m_list_seg_key[gg_b[p]], gg_shear[p]);
   }
-  std::sort(old.begin(), old.end());
-  const std::vector<std::uint32_t>& new_a = m_found.gg_a;
-  const std::vector<std::uint32_t>& new_b = m_found.gg_b;
-  const std::size_t nq = new_a.size();
-  std::vector<Vec3> gshear(nq, Vec3::Zero());
-  std::vector<std::uint8_t> gactive(nq, 0);
-  for (std::size_t p = 0; p < nq; ++p) {
-    if (const Entry* e = find_old(straws.seg_key[new_a[p]], straws.seg_key[new_b[p]])) {
-      gshear[p] = e->shear;
-      gactive[p] = 1;
-    }
-  }
+  old_gg.sort();
+  old_gg.carry_over(
+      m_found.gg_a.size(),
+      [&](std::size_t p) { return std::pair<std::uint64_t, std::uint64_t>{straws.seg_key[m_found.gg_a[p]], straws.seg_key[m_found.gg_b[p]]}; },
+      m_new_shear, m_new_active);
   gg_a.swap(m_found.gg_a);
   gg_b.swap(m_found.gg_b);
-  gg_shear.swap(gshear);
-  gg_active.swap(gactive);
+  gg_shear.swap(m_new_shear);
+  gg_active.swap(m_new_active);
   gg_force.resize(gg_a.size());
 }
 
