@@ -3,9 +3,14 @@
 # archive reader; nothing of the engine.
 add_library(winnow_client STATIC
   src/client_bus.cpp
+  src/job_document.cpp
+  src/status_board.cpp
+  src/job_batch.cpp
+  src/text_format.cpp
   src/terminal_plot.cpp
-  src/commands.cpp
-  src/compare_command.cpp
+  src/bus_commands.cpp
+  src/study_commands.cpp
+  src/archive_commands.cpp
 )
 target_include_directories(winnow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(winnow_client PUBLIC winnow::idl winnow::analysis winnow::archive Threads::Threads)

@@ -2,6 +2,7 @@
 #include "client_bus.hpp"
 
 #include <cstdio>
+#include <iostream>
 #include <random>
 
 namespace winnow::client {
@@ -31,6 +32,12 @@ bool ClientBus::wait_until(std::chrono::steady_clock::time_point deadline, const
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
     (void)waitset.wait(std::min(left, std::chrono::milliseconds(50)) + std::chrono::milliseconds(1));
   }
+}
+
+void ClientBus::say_no_server() const {
+  std::cerr << "winnow: no winnowd answered on DDS domain " << m_options.domain_id << " within " << m_options.timeout_s
+            << " s. Start one (`winnowd --domain " << m_options.domain_id
+            << "`), pass --domain, or point CYCLONEDDS_URI at the server's network (README \"Deployment\").\n";
 }
 
 std::string make_uuid() {

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The client's end of the bus: one participant and the topics; readers and writers are made by
-// each command (readers before writers, so no status of ours is missed).
+// The client's end of the bus: one participant, the topics, the waitset, and reaching a server
+// (wait for a match, or say that no server answered); readers and writers are made by each
+// command (readers before writers, so no status of ours is missed).
 
+#include "winnow/dds/data_writer.hpp"
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -11,6 +13,8 @@
 #include <chrono>
 #include <deque>
 #include <functional>
+#include <optional>
+#include <string>
 
 namespace winnow::client {
 
@@ -36,19 +40,45 @@ class ClientBus {
   }
   /// Calls `poll` after every wake-up until it returns true or the deadline passes; false on timeout.
   bool wait_until(std::chrono::steady_clock::time_point deadline, const std::function<bool()>& poll);
-  /// Waits until a writer has a matching reader (a server); false on timeout.
+
+  /// Waits up to --timeout until a server matches `endpoint` (a writer: a server's reader; a
+  /// reader: a server's writer). On timeout it says on stderr that no winnowd answered and what
+  /// to do, and returns false: the command then exits with exit_code::no_answer.
+  template <class Endpoint>
+  [[nodiscard]] bool reach_server(const Endpoint& endpoint) {
+    if (wait_until(deadline(m_options.timeout_s), [&] { return matched(endpoint) > 0; })) return true;
+    say_no_server();
+    return false;
+  }
+  /// Opens a writer on `topic` and reaches a server with it (reach_server); nullopt when none
+  /// answered (already said on stderr).
   template <class T>
-  bool wait_for_reader(const dds::DataWriter<T>& writer, std::chrono::steady_clock::time_point deadline) {
-    return wait_until(deadline, [&] { return writer.matched_readers() > 0; });
+  [[nodiscard]] std::optional<dds::DataWriter<T>> open_writer(const dds::Topic<T>& topic, const dds::Qos& qos) {
+    std::optional<dds::DataWriter<T>> writer(std::in_place, participant, topic, qos);
+    if (!reach_server(*writer)) writer.reset();
+    return writer;
   }
 
   [[nodiscard]] std::chrono::steady_clock::time_point deadline(double seconds) const;
   const Options& options() const { return m_options; }
 
  private:
+  template <class Endpoint>
+  static std::uint32_t matched(const Endpoint& endpoint) {
+    if constexpr (requires { endpoint.matched_readers(); }) {
+      return endpoint.matched_readers();
+    } else {
+      return endpoint.matched_writers();
+    }
+  }
+  void say_no_server() const;
+
   Options m_options;
   std::deque<dds::ReadCondition> m_conditions;
 };
+
+/// A DDS string field as a std::string ("" for null).
+[[nodiscard]] inline std::string text_of(const char* s) { return std::string(msg::text(s)); }
 
 /// A UUID version 4 (random), e.g. "3f0c…-4…-a…"; std::random_device seeds std::mt19937_64.
 [[nodiscard]] std::string make_uuid();

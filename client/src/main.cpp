@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // winnow: the client CLI of the winnow service (README "Client CLI").
-#include "commands.hpp"
+#include "archive_commands.hpp"
+#include "bus_commands.hpp"
 #include "exit_codes.hpp"
+#include "study_commands.hpp"
 
 #include <CLI/CLI.hpp>
 

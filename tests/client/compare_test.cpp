@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `winnow compare` on archives written by the archive library: the figures it prints are the
 // analytic ones for curves chosen so that they can be computed by hand.
-#include "commands.hpp"
+#include "archive_commands.hpp"
 #include "exit_codes.hpp"
 
 #include "winnow/archive/archive.hpp"

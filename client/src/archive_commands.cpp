@@ -1,19 +1,83 @@
 // SPDX-License-Identifier: MIT
-// `winnow compare`: a measured curve (CSV t,S) against archived simulated curves (DESIGN §2.4).
-#include "commands.hpp"
-#include "exit_codes.hpp"
+// export and compare: the commands that read HDF5 job archives (archive_commands.hpp).
+#include "archive_commands.hpp"
 
+#include "exit_codes.hpp"
+#include "status_board.hpp"
 #include "winnow/analysis/comparison.hpp"
 #include "winnow/archive/archive.hpp"
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
 namespace winnow::client {
 
 using nlohmann::json;
+
+// -------------------------------------------------------------------------------- export
+
+int export_curve(const Options& options, const std::string& id, const std::string& format, const std::string& archive_file,
+                 const std::string& output) {
+  if (format != "csv" && format != "json") {
+    std::cerr << "winnow export: --format is csv or json\n";
+    return exit_code::usage;
+  }
+  json out;
+  if (!archive_file.empty()) {
+    try {
+      std::filesystem::path path = archive_file;
+      if (std::filesystem::is_directory(path)) path = archive::archive_path(path, id);
+      const auto record = archive::read_archive(path);
+      out = {{"job_id", record.job_id},
+             {"source", path.string()},
+             {"fit", {{"model", record.fit.model}, {"a", record.fit.a}, {"b", record.fit.b}, {"r2", record.fit.r2},
+                      {"rmse", record.fit.rmse}, {"t80_fit_s", record.fit.t80_fit_s}, {"t80_raw_s", record.fit.t80_raw_s}}},
+             {"crop", json::parse(record.crop_json)},
+             {"settings", json::parse(record.settings_json)},
+             {"curve", {{"t_s", record.t_s}, {"fraction", record.fraction}}}};
+    } catch (const std::exception& e) {
+      std::cerr << "winnow export: " << e.what() << "\n";
+      return exit_code::bus_error;
+    }
+  } else {
+    ClientBus bus(options);
+    const JobReaders readers(bus);
+    StatusBoard board;
+    auto found = wait_result(bus, readers, board, id, bus.deadline(options.timeout_s), true);
+    if (!found) {
+      std::cerr << "winnow export: no result for job " << id
+                << " on the bus; pass --archive <file or folder> to read the archive instead\n";
+      return exit_code::no_answer;
+    }
+    out = *found;
+    out["source"] = "bus";
+  }
+  std::ofstream file;
+  if (!output.empty()) {
+    file.open(output);
+    if (!file) {
+      std::cerr << "winnow export: cannot write " << output << "\n";
+      return exit_code::bus_error;
+    }
+  }
+  std::ostream& stream = output.empty() ? std::cout : file;
+  if (format == "json") {
+    stream << out.dump(2) << "\n";
+  } else {
+    stream << "t_s,S\n" << std::setprecision(17);
+    const auto& c = out["curve"];
+    for (std::size_t i = 0; i < c["t_s"].size(); ++i) {
+      stream << c["t_s"][i].get<double>() << "," << c["fraction"][i].get<double>() << "\n";
+    }
+  }
+  return exit_code::ok;
+}
+
+// ------------------------------------------------------------------------------- compare
+// A measured curve (CSV t,S) against archived simulated curves (DESIGN §2.4).
 
 namespace {
 

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// The text forms the commands print: numbers, fit summaries, status lines.
+#include "text_format.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace winnow::client {
+
+using nlohmann::json;
+
+std::string number(double x, int precision) {
+  if (!std::isfinite(x)) return "-";
+  std::ostringstream s;
+  s << std::setprecision(precision) << x;
+  return s.str();
+}
+
+std::string fit_summary(const json& result) {
+  const json& f = result["fit"];
+  auto value = [&](const char* key) { return f[key].is_number() ? number(f[key].get<double>()) : std::string("-"); };
+  std::ostringstream out;
+  out << "fit (" << f.value("model", "weibull") << ", S = 1 - exp(-a t^b)): a = " << value("a") << " ± "
+      << value("a_stderr") << ", b = " << value("b") << " ± " << value("b_stderr") << ", R² = " << value("r2")
+      << ", RMSE = " << value("rmse") << "\n"
+      << "t_0.8 = " << value("t80_fit_s") << " s (fit), " << value("t80_raw_s") << " s (raw curve); "
+      << result.value("points", 0) << " points; archive " << result.value("archive_path", "") << "\n";
+  return out.str();
+}
+
+void print_status_line(const json& s) {
+  std::cout << std::left << std::setw(38) << s.value("job_id", "") << std::setw(10) << s.value("state", "")
+            << std::setw(11) << s.value("phase", "") << std::right << std::setw(5)
+            << static_cast<int>(std::lround(100 * s.value("progress", 0.0))) << "%  sim " << std::setw(6)
+            << number(s.value("simulated_s", 0.0), 3) << " s  wall " << std::setw(6) << number(s.value("wall_s", 0.0), 3)
+            << " s  S " << std::setw(5) << number(s.value("separated_fraction", 0.0), 3) << "  " << s.value("server_id", "");
+  const std::string reason = s.value("reason", "");
+  if (!reason.empty()) std::cout << "  (" << reason << ")";
+  std::cout << "\n";
+}
+
+}  // namespace winnow::client

@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// How the client writes numbers, a result's fit and a job's status line on a terminal.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace winnow::client {
+
+/// `x` with `precision` significant digits; "-" when it is not finite.
+[[nodiscard]] std::string number(double x, int precision = 4);
+
+/// Two lines from a result document: the fit with its errors, then t_0.8, points and archive.
+[[nodiscard]] std::string fit_summary(const nlohmann::json& result);
+
+/// One aligned line of a status document (id, state, phase, progress, times, S, server) to stdout.
+void print_status_line(const nlohmann::json& status);
+
+}  // namespace winnow::client
