@@ -3,6 +3,8 @@
 // LIGGGHTS (liggghts_shake.in, box_*.stl, state_*.txt).
 #include "workloads.hpp"
 
+#include "pass_counter.hpp"
+
 #include "winnow/engine/simulation.hpp"
 
 #include <algorithm>
@@ -116,20 +118,6 @@ engine::SimulationConfig anchor_config(const SphereBoxCase& c, std::string& labe
   return config;
 }
 
-class Counter final : public engine::Observer {
- public:
-  void on_passed(const engine::PassedBody& /*body*/) override { ++passed; }
-  std::uint64_t passed = 0;
-};
-
-// Mean sphere height in the world frame (box frame + box displacement), as LIGGGHTS' c_zc.
-double mean_sphere_z_world(const engine::Simulation& sim) {
-  const auto positions = sim.sphere_positions();
-  double sum = 0.0;
-  for (const auto& p : positions) sum += p.z();
-  return sum / static_cast<double>(positions.size()) + sim.box_z_m();
-}
-
 }  // namespace
 
 std::vector<CaseResult> run_sphere_box(const SphereBoxCase& c) {
@@ -143,14 +131,14 @@ std::vector<CaseResult> run_sphere_box(const SphereBoxCase& c) {
   r.set_label(label);
   r.dt_s = config.integration.dt_s;
   engine::Simulation sim(std::move(config));
-  Counter counter;
+  PassCounter counter;
   sim.run(c.warm_steps, counter);
   r.setup_s = wall_clock_s() - setup_start;
 
   std::FILE* trace = c.trace_csv.empty() ? nullptr : std::fopen(c.trace_csv.c_str(), "w");
   double z_sum = 0.0;
   auto sample = [&] {
-    const double z = mean_sphere_z_world(sim);
+    const double z = mean_world_z(sim.sphere_positions(), sim);
     z_sum += z;
     ++r.samples;
     if (trace != nullptr) std::fprintf(trace, "%.5f,%.8f\n", static_cast<double>(sim.step_count()) * r.dt_s, z);

@@ -4,6 +4,8 @@
 // layer of experiment::grain_release on top, as run_experiment releases it.
 #include "workloads.hpp"
 
+#include "pass_counter.hpp"
+
 #include "winnow/engine/simulation.hpp"
 #include "winnow/experiment/experiment.hpp"
 
@@ -15,26 +17,12 @@
 namespace winnow::bench {
 namespace {
 
-class Counter final : public engine::Observer {
- public:
-  void on_passed(const engine::PassedBody& /*body*/) override { ++passed; }
-  std::uint64_t passed = 0;
-};
-
-double mean_node_z_world(const engine::Simulation& sim) {
-  const auto nodes = sim.straw_node_positions();
-  if (nodes.empty()) return 0.0;
-  double sum = 0.0;
-  for (const auto& p : nodes) sum += p.z();
-  return sum / static_cast<double>(nodes.size()) + sim.box_z_m();
-}
-
 // Times `steps` steps in chunks, counting bodies and elements present in each chunk.
-void time_steps(engine::Simulation& sim, std::uint64_t steps, std::uint64_t chunk, Counter& counter, CaseResult& r) {
+void time_steps(engine::Simulation& sim, std::uint64_t steps, std::uint64_t chunk, PassCounter& counter, CaseResult& r) {
   counter.passed = 0;
   double z_sum = 0.0;
   auto sample = [&] {
-    z_sum += mean_node_z_world(sim);
+    z_sum += mean_world_z(sim.straw_node_positions(), sim);
     ++r.samples;
   };
   sample();
@@ -81,7 +69,7 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
   engine::SimulationConfig scene = experiment::initial_scene(config);
   b.dt_s = scene.integration.dt_s;
   engine::Simulation sim(std::move(scene));
-  Counter counter;
+  PassCounter counter;
 
   // Settle with the box still (as run_experiment does), then shake: phase 0 from now.
   const auto settle_steps = static_cast<std::uint64_t>(std::llround(c.settle_s / b.dt_s));
@@ -99,15 +87,19 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
       c.timed_steps_override > 0
           ? c.timed_steps_override
           : static_cast<std::uint64_t>(std::llround(c.periods / (shaking.frequency_hz * b.dt_s)));
+  // Times one case on the bed as it is now and records what it held.
+  auto measure = [&](CaseResult& r) {
+    count_bodies(sim, r);
+    time_steps(sim, period_steps, c.sample_every, counter, r);
+    r.memory_bytes = static_cast<double>(sim.memory_bytes());
+    r.list_pairs = list_pairs(sim);
+    r.peak_rss_bytes = peak_rss_bytes();
+    r.ok = 1;
+  };
   std::ostringstream label;
   label << "straw box " << c.box_m << " m";
   b.set_label(label.str());
-  count_bodies(sim, b);
-  time_steps(sim, period_steps, c.sample_every, counter, b);
-  b.memory_bytes = static_cast<double>(sim.memory_bytes());
-  b.list_pairs = list_pairs(sim);
-  b.peak_rss_bytes = peak_rss_bytes();
-  b.ok = 1;
+  measure(b);
   if (!c.mixture) return {b};
 
   // (c): release the grain layer just above the highest straw (world frame), as run_experiment does,
@@ -125,12 +117,7 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
   std::ostringstream mixture_label;
   mixture_label << "straw box " << c.box_m << " m + " << grains.size() << " grain";
   m.set_label(mixture_label.str());
-  count_bodies(sim, m);
-  time_steps(sim, period_steps, c.sample_every, counter, m);
-  m.memory_bytes = static_cast<double>(sim.memory_bytes());
-  m.list_pairs = list_pairs(sim);
-  m.peak_rss_bytes = peak_rss_bytes();
-  m.ok = 1;
+  measure(m);
   return {b, m};
 }
 

@@ -171,9 +171,8 @@ struct Bar {
   return qz;
 }
 
-/// Sphere A against bar B.
-[[nodiscard]] inline std::optional<ContactGeometry> sphere_bar_contact(const Eigen::Vector3d& x, double r,
-                                                                       const Bar& bar) {
+/// A ball of radius r centred at x against bar B (a sphere, or a capsule's closest axis point).
+[[nodiscard]] inline std::optional<ContactGeometry> ball_bar_contact(const Eigen::Vector3d& x, double r, const Bar& bar) {
   const int across = bar.axis == 0 ? 1 : 0;
   double nu = 0.0;
   double nz = 0.0;
@@ -186,6 +185,12 @@ struct Bar {
   g.overlap = r - dist;
   g.point = x - (r - 0.5 * g.overlap) * g.normal;
   return g;
+}
+
+/// Sphere A against bar B.
+[[nodiscard]] inline std::optional<ContactGeometry> sphere_bar_contact(const Eigen::Vector3d& x, double r,
+                                                                       const Bar& bar) {
+  return ball_bar_contact(x, r, bar);
 }
 
 /// Segment (capsule) A against bar B. The bar is infinite along its axis, so the distance is a
@@ -230,16 +235,8 @@ struct Bar {
   }
   if (best >= R) return std::nullopt;
   const double t = t_sum / n_best;
-  const Eigen::Vector3d c = p0 + t * (p1 - p0);
-  const double dist = bar_section_distance(bar, c[across], c[2], nu, nz);
-  if (dist >= R) return std::nullopt;
-  ContactGeometry g;
-  g.normal.setZero();
-  g.normal[across] = nu;
-  g.normal[2] = nz;
-  g.overlap = R - dist;
-  g.point = c - (R - 0.5 * g.overlap) * g.normal;
-  g.t_a = t;
+  auto g = ball_bar_contact(p0 + t * (p1 - p0), R, bar);
+  if (g) g->t_a = t;
   return g;
 }
 
