@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/engine/contact_law.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace winnow::engine {
 
@@ -81,6 +83,18 @@ ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
   law.model = settings.normal_model;
   law.linear_normal_stiffness_n_per_m = settings.linear_normal_stiffness_n_per_m;
   law.tangential_stiffness_ratio = settings.tangential_stiffness_ratio;
+  // c_n(e) takes a root search of the scaled Hertz equation: solve each distinct e once.
+  std::array<std::pair<double, double>, material_count * material_count> solved{};
+  std::size_t solved_count = 0;
+  auto damping_of = [&](double e) {
+    if (settings.normal_model != NormalModel::hertz) return linear_damping_ratio(e);
+    for (std::size_t k = 0; k < solved_count; ++k) {
+      if (solved[k].first == e) return solved[k].second;
+    }
+    const double c = hertz_damping_coefficient(e);
+    solved[solved_count++] = {e, c};
+    return c;
+  };
   for (std::size_t a = 0; a < material_count; ++a) {
     for (std::size_t b = a; b < material_count; ++b) {
       const MaterialProperties& ma = settings.materials[a];
@@ -89,8 +103,7 @@ ContactLaw ContactLaw::from_settings(const ContactSettings& settings) {
       PairCoefficients pc;
       pc.effective_modulus_pa = effective_modulus_pa(ma, mb);
       pc.effective_shear_modulus_pa = effective_shear_modulus_pa(ma, mb);
-      pc.normal_damping = settings.normal_model == NormalModel::hertz ? hertz_damping_coefficient(pp.restitution)
-                                                                       : linear_damping_ratio(pp.restitution);
+      pc.normal_damping = damping_of(pp.restitution);
       pc.friction = pp.friction;
       pc.rolling_friction = pp.rolling_friction;
       pc.restitution = pp.restitution;
