@@ -2,10 +2,16 @@
 # winnowd: a thin main over winnow_server, the library the tests link.
 add_library(winnow_server STATIC
   src/server_config.cpp
+  src/job_state.cpp
   src/journal.cpp
   src/request_mapping.cpp
   src/job_runner.cpp
   src/claim_book.cpp
+  src/bus.cpp
+  src/admission.cpp
+  src/work_sharing.cpp
+  src/job_ledger.cpp
+  src/worker_pool.cpp
   src/server.cpp
   src/command_line.cpp
 )

@@ -58,7 +58,7 @@ constexpr const char* select_columns =
 JournalEntry row(const Statement& s) {
   JournalEntry e;
   e.job_id = s.text(0);
-  e.state = s.text(1);
+  e.state = parse_job_state(s.text(1)).value_or(JobState::failed);
   e.priority = static_cast<std::int32_t>(s.integer(2));
   e.owner = s.text(3);
   e.request_json = s.text(4);
@@ -108,32 +108,32 @@ bool Journal::accept(JournalEntry& entry) {
   entry.accepted_unix_ns = entry.updated_unix_ns = now_ns();
   Statement s(m_db,
               "INSERT OR IGNORE INTO jobs (job_id, state, priority, owner, request, config, reason, attempt, "
-              "accepted_ns, updated_ns, archive_path) VALUES (?1, 'queued', ?2, ?3, ?4, ?5, '', 0, ?6, ?6, '')");
+              "accepted_ns, updated_ns, archive_path) VALUES (?1, ?7, ?2, ?3, ?4, ?5, '', 0, ?6, ?6, '')");
   s.bind(1, entry.job_id).bind(2, entry.priority).bind(3, entry.owner).bind(4, entry.request_json);
-  s.bind(5, entry.config_json).bind(6, entry.accepted_unix_ns);
+  s.bind(5, entry.config_json).bind(6, entry.accepted_unix_ns).bind(7, std::string(to_string(JobState::queued)));
   s.step();
   if (sqlite3_changes(m_db) == 0) return false;
-  entry.state = "queued";
+  entry.state = JobState::queued;
   entry.sequence = static_cast<std::uint64_t>(sqlite3_last_insert_rowid(m_db));
   return true;
 }
 
-void Journal::set_state(const std::string& job_id, const std::string& state, const std::string& reason,
+void Journal::set_state(const std::string& job_id, JobState state, const std::string& reason,
                         const std::string& archive_path) {
   std::lock_guard lock(m_mutex);
   Statement s(m_db,
               "UPDATE jobs SET state = ?2, reason = ?3, updated_ns = ?4, "
               "archive_path = CASE WHEN ?5 = '' THEN archive_path ELSE ?5 END WHERE job_id = ?1");
-  s.bind(1, job_id).bind(2, state).bind(3, reason).bind(4, now_ns()).bind(5, archive_path);
+  s.bind(1, job_id).bind(2, std::string(to_string(state))).bind(3, reason).bind(4, now_ns()).bind(5, archive_path);
   s.step();
 }
 
 std::int32_t Journal::start_attempt(const std::string& job_id) {
   std::lock_guard lock(m_mutex);
   Statement s(m_db,
-              "UPDATE jobs SET state = 'running', attempt = attempt + 1, updated_ns = ?2 WHERE job_id = ?1 "
+              "UPDATE jobs SET state = ?3, attempt = attempt + 1, updated_ns = ?2 WHERE job_id = ?1 "
               "RETURNING attempt");
-  s.bind(1, job_id).bind(2, now_ns());
+  s.bind(1, job_id).bind(2, now_ns()).bind(3, std::string(to_string(JobState::running)));
   std::int32_t attempt = 0;
   if (s.step()) attempt = static_cast<std::int32_t>(s.integer(0));
   while (s.step()) {

@@ -12,6 +12,13 @@ winnow_target_defaults(claim_book_test)
 add_test(NAME service_claim_book COMMAND claim_book_test)
 set_tests_properties(service_claim_book PROPERTIES LABELS "service" TIMEOUT 30)
 
+# The job states and their stored names (no DDS).
+add_executable(job_state_test job_state_test.cpp)
+target_link_libraries(job_state_test PRIVATE winnow::server)
+winnow_target_defaults(job_state_test)
+add_test(NAME service_job_state COMMAND job_state_test)
+set_tests_properties(service_job_state PROPERTIES LABELS "service" TIMEOUT 30)
+
 set(_service_tests
   roundtrip:101
   cancel:102

@@ -2,7 +2,10 @@
 #pragma once
 // The job journal (DESIGN §3.4): SQLite in WAL mode, one transaction per state change, so what
 // was accepted survives SIGKILL and power loss. A job is accepted when its row is committed.
-// Thread-safe (one connection behind a mutex).
+// Thread-safe (one connection behind a mutex). States are stored by name (job_state.hpp's
+// to_string); a name this build does not know reads as failed (a finished job, never run again).
+
+#include "winnow/server/job_state.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -23,7 +26,7 @@ class JournalError : public std::runtime_error {
 
 struct JournalEntry {
   std::string job_id;
-  std::string state;          ///< queued | running | done | failed | cancelled
+  JobState state = JobState::queued;
   std::int32_t priority = 0;
   std::string owner;
   std::string request_json;   ///< as received
@@ -43,11 +46,11 @@ class Journal {
   Journal& operator=(const Journal&) = delete;
   ~Journal();
 
-  /// Inserts a new job in state "queued"; false (and nothing written) when the id exists.
+  /// Inserts a new job in state queued; false (and nothing written) when the id exists.
   bool accept(JournalEntry& entry);
-  void set_state(const std::string& job_id, const std::string& state, const std::string& reason,
+  void set_state(const std::string& job_id, JobState state, const std::string& reason,
                  const std::string& archive_path = {});
-  /// Marks a run as started: state "running", attempt + 1; returns the new attempt number.
+  /// Marks a run as started: state running, attempt + 1; returns the new attempt number.
   std::int32_t start_attempt(const std::string& job_id);
   [[nodiscard]] std::optional<JournalEntry> find(const std::string& job_id);
   [[nodiscard]] bool contains(const std::string& job_id);

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MIT
+#include "admission.hpp"
+
+#include "winnow/msg/json_mapping.hpp"
+#include "winnow/server/request_mapping.hpp"
+
+namespace winnow::server {
+
+namespace {
+
+bool valid_id_chars(std::string_view id) {
+  if (id.front() == '.') return false;
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+                    c == '_' || c == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::string join(const std::vector<std::string>& parts, std::size_t limit = 4000) {
+  std::string out;
+  for (const auto& p : parts) {
+    if (!out.empty()) out += "; ";
+    out += p;
+  }
+  if (out.size() > limit) out = out.substr(0, limit) + "…";
+  return out;
+}
+
+Verdict verdict(Verdict::Kind kind, const std::string& id, std::string reason = {}) {
+  Verdict v;
+  v.kind = kind;
+  v.id = id;
+  v.reason = std::move(reason);
+  return v;
+}
+
+Verdict reject(const std::string& id, std::string reason) { return verdict(Verdict::Kind::reject, id, std::move(reason)); }
+
+}  // namespace
+
+Verdict Admission::check(const msg::JobRequest& request, const std::function<bool(const std::string&)>& known) {
+  const std::string_view id_view = msg::text(request.job_id);
+  if (id_view.size() > m_config.max_string_bytes) {
+    // No status can be published under a key this size without holding it for the retention.
+    return verdict(Verdict::Kind::ignore, {},
+                   "dropped a request whose job id is " + std::to_string(id_view.size()) + " bytes (at most " +
+                       std::to_string(m_config.max_string_bytes) + ")");
+  }
+  const std::string id(id_view);
+  if (id.empty()) return reject(id, "job_id: empty; choose a unique id (winnow submit picks a UUID)");
+  if (!valid_id_chars(id)) {
+    return reject(id, "job_id = \"" + shown(id) + "\": use letters, digits, '-', '_' and '.', not starting with '.'");
+  }
+  if (m_waiting.contains(id) || known(id)) return verdict(Verdict::Kind::ignore, id);
+  const std::pair<const char*, std::string_view> strings[] = {
+      {"owner", msg::text(request.owner)},
+      {"preset", msg::text(request.preset)},
+      {"crop_set_id", msg::text(request.crop_set_id)},
+      {"crop.grain_radius_spread", request.crop.grain_radius_spread ? msg::text(request.crop.grain_radius_spread) : ""},
+      {"settings.lateral", request.settings.lateral ? msg::text(request.settings.lateral) : ""},
+      {"settings.normal_model", request.settings.normal_model ? msg::text(request.settings.normal_model) : ""},
+  };
+  for (const auto& [field, value] : strings) {
+    if (value.size() > m_config.max_string_bytes) {
+      return reject(id, std::string(field) + ": " + std::to_string(value.size()) + " bytes, at most " +
+                            std::to_string(m_config.max_string_bytes));
+    }
+  }
+  if (request.settings.snapshot_times_s && request.settings.snapshot_times_s->_length > 1000) {
+    return reject(id, "settings.snapshot_times_s: " + std::to_string(request.settings.snapshot_times_s->_length) +
+                          " times, at most 1000");
+  }
+  nlohmann::json request_json = msg::to_json(request);
+  const std::string set_id = request_json.value("crop_set_id", std::string());
+  if (!set_id.empty() && !m_crop_sets.contains(set_id)) {
+    // The set and the request travel on different topics: give the set a moment to arrive.
+    m_waiting[id] = Waiting{std::move(request_json), Clock::now() + from_seconds(m_config.crop_set_wait_s)};
+    return verdict(Verdict::Kind::wait, id);
+  }
+  return resolve(id, request_json);
+}
+
+std::vector<Verdict> Admission::check_waiting(bool expired_only) {
+  std::vector<std::pair<std::string, nlohmann::json>> ready;
+  const auto now = Clock::now();
+  for (auto it = m_waiting.begin(); it != m_waiting.end();) {
+    const bool known = m_crop_sets.contains(it->second.request.value("crop_set_id", std::string()));
+    if ((!expired_only && known) || now >= it->second.deadline) {
+      ready.emplace_back(it->first, std::move(it->second.request));
+      it = m_waiting.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  std::vector<Verdict> verdicts;
+  for (const auto& [id, request] : ready) verdicts.push_back(resolve(id, request));
+  return verdicts;
+}
+
+Verdict Admission::resolve(const std::string& id, const nlohmann::json& request) const {
+  Resolution resolution = resolve_request(request, m_crop_sets, m_config);
+  if (!resolution.errors.empty()) return reject(id, join(resolution.errors));
+  Verdict admitted = verdict(Verdict::Kind::admit, id);
+  admitted.request = request;
+  admitted.config = std::move(resolution.config);
+  return admitted;
+}
+
+std::optional<std::string> Admission::queue_full(std::size_t queued, bool elected) const {
+  if (queued < m_config.max_queue) return std::nullopt;
+  return "server " + m_config.server_id + " queue is full (" + std::to_string(m_config.max_queue) +
+         (elected ? " jobs); submit later" : " jobs); submit later or to another server");
+}
+
+std::optional<std::pair<std::string, nlohmann::json>> Admission::store_crop_set(const msg::CropParameterSet& set) {
+  const std::string_view id = msg::text(set.set_id);
+  if (id.empty() || id.size() > m_config.max_string_bytes || msg::text(set.preset).size() > m_config.max_string_bytes) {
+    return std::nullopt;
+  }
+  nlohmann::json value{{"preset", std::string(msg::text(set.preset))},
+                       {"description", std::string(msg::text(set.description).substr(0, m_config.max_string_bytes))},
+                       {"crop", msg::to_json(set.crop)}};
+  m_crop_sets[std::string(id)] = value;
+  return std::pair{std::string(id), std::move(value)};
+}
+
+std::vector<std::string> Admission::crop_set_names() const {
+  std::vector<std::string> names;
+  for (const auto& [name, set] : m_crop_sets) names.push_back(name);
+  return names;
+}
+
+}  // namespace winnow::server

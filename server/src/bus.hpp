@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The bus: the server's DDS entities (participant, topics, readers, writers, the waitset and the
+// guard condition that wakes it) and every publish — JobStatus, SeparationSample, JobResult,
+// ServerInfo and JobClaim. A new topic's writer and its publish go here; nothing else in the
+// server builds an IDL sample. Publishing never throws (a failed write is logged); the writers are
+// thread-safe, so workers publish from their own threads.
+
+#include "winnow/archive/archive.hpp"
+#include "winnow/dds/domain_participant.hpp"
+#include "winnow/dds/wait_set.hpp"
+#include "winnow/msg/topics.hpp"
+#include "winnow/server/claim_book.hpp"
+#include "winnow/server/job_runner.hpp"
+#include "winnow/server/job_state.hpp"
+#include "winnow/server/server.hpp"
+#include "winnow/server/server_config.hpp"
+
+#include <spdlog/logger.h>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace winnow::server {
+
+/// What ServerInfo says about this server beyond its configuration.
+struct ServerInfoFacts {
+  LifecycleState state = LifecycleState::configuring;
+  std::size_t queue_length = 0;
+  int running = 0;
+  std::uint64_t jobs_done = 0;
+  std::vector<std::string> crop_sets;
+};
+
+/// One JobClaim sample of another server, in plain values.
+struct ClaimNews {
+  std::string job_id;
+  std::string server_id;
+  std::optional<Claim> claim;  ///< the claim a valid sample carries
+  bool lapsed = false;         ///< the claim lost liveliness or was disposed
+};
+
+class Bus {
+ public:
+  Bus(const ServerConfig& config, spdlog::logger& log);
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  /// Waits until a reader has data, wake() was called or the timeout passed; clears the wake.
+  void wait(std::chrono::milliseconds timeout);
+  /// Wakes wait() (thread-safe: the signal thread and the workers call it).
+  void wake() const { m_wake.trigger(); }
+
+  // --- what arrives (each calls fn for every valid sample taken)
+  template <class Fn>
+  void take_crop_sets(Fn&& fn) {
+    m_crop_set_reader.take([&](const msg::CropParameterSet& set, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(set);
+    });
+  }
+  template <class Fn>
+  void take_requests(Fn&& fn) {
+    m_request_reader.take([&](const msg::JobRequest& request, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(request);
+    });
+  }
+  template <class Fn>
+  void take_cancels(Fn&& fn) {
+    m_cancel_reader.take([&](const msg::JobCancel& cancel, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(cancel);
+    });
+  }
+  /// fn(server id, alive) for each other server that appeared (alive) or went away.
+  template <class Fn>
+  void take_peers(Fn&& fn) {
+    m_info_reader.take([&](const msg::ServerInfo& info, const dds_sample_info_t& sample_info) {
+      const std::string id(msg::text(info.server_id));
+      if (id == m_config.server_id) return;
+      if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
+        fn(id, true);
+      } else if (sample_info.instance_state != DDS_IST_ALIVE) {
+        fn(id, false);
+      }
+    });
+  }
+  /// The other servers' claims since the last call (ids over max_string_bytes are passed over).
+  [[nodiscard]] std::vector<ClaimNews> take_claims();
+
+  // --- what the server says
+  /// JobStatus; `report` null = none (progress 1 for done, else 0). handed_over is never published.
+  void publish_status(const std::string& id, JobState state, const std::string& reason,
+                      const ProgressReport* report = nullptr, std::int32_t attempt = 0);
+  /// SeparationSample: curve points numbered from first_index.
+  void publish_points(const std::string& id, std::uint32_t first_index, std::span<const double> t,
+                      std::span<const double> s);
+  /// JobResult (done or failed).
+  void publish_result(const std::string& id, JobState state, const std::string& reason,
+                      const archive::JobRecord& record, const std::string& archive_path);
+  void publish_info(const ServerInfoFacts& facts);
+  void write_claim(const std::string& id, ClaimState state, std::uint32_t round, std::int64_t load);
+  /// Takes a job out of our transient-local status history (late readers must not get our stale
+  /// status next to the owner's).
+  void unregister_status(const std::string& id);
+  /// Disposes and unregisters a finished job's status, result, samples and claim (the retention).
+  void dispose(const std::string& id);
+
+ private:
+  const ServerConfig& m_config;
+  spdlog::logger& m_log;
+  std::int64_t m_started_ns;
+  // The participant first: everything else belongs to it.
+  dds::DomainParticipant m_participant;
+  msg::Topics m_topics;
+  dds::DataReader<msg::CropParameterSet> m_crop_set_reader;
+  dds::DataReader<msg::JobRequest> m_request_reader;
+  dds::DataReader<msg::JobCancel> m_cancel_reader;
+  dds::DataReader<msg::ServerInfo> m_info_reader;
+  dds::DataReader<msg::JobClaim> m_claim_reader;
+  dds::DataWriter<msg::JobStatus> m_status_writer;
+  dds::DataWriter<msg::SeparationSample> m_sample_writer;
+  dds::DataWriter<msg::JobResult> m_result_writer;
+  dds::DataWriter<msg::ServerInfo> m_info_writer;
+  dds::DataWriter<msg::JobClaim> m_claim_writer;
+  dds::GuardCondition m_wake;
+  dds::ReadCondition m_crop_set_ready, m_request_ready, m_cancel_ready, m_info_ready, m_claim_ready;
+  dds::WaitSet m_waitset;
+};
+
+}  // namespace winnow::server

@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: MIT
+#include "job_ledger.hpp"
+
+#include "winnow/config/experiment_json.hpp"
+#include "winnow/server/job_runner.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace winnow::server {
+
+void JobLedger::accept(const std::string& id, const nlohmann::json& request,
+                       const experiment::ExperimentConfig& experiment_config, std::uint32_t round,
+                       const std::string& note) {
+  auto job = std::make_shared<Job>();
+  job->id = id;
+  job->priority = request.value("priority", 0);
+  job->owner = request.value("owner", std::string());
+  job->config = experiment_config;
+  job->request_json = request.dump();
+  job->config_json = config::to_json(experiment_config).dump();
+  job->accepted_utc = utc_now();
+  job->round = round;
+  JournalEntry entry;
+  entry.job_id = id;
+  entry.priority = job->priority;
+  entry.owner = job->owner;
+  entry.request_json = job->request_json;
+  entry.config_json = job->config_json;
+  try {
+    if (!m_journal.accept(entry)) {
+      // Accepted before. Alone, a re-delivery: never twice. Sharing, an election won for a job
+      // our journal holds unfinished (a restart) or handed over: it is ours again.
+      auto existing = m_journal.find(id);
+      const bool resumable = existing && may_follow(existing->state, JobState::queued);
+      if (!m_config.share_work || !resumable) return;
+      m_journal.set_state(id, JobState::queued, note);
+      job->priority = existing->priority;
+      job->attempt = existing->attempt;
+      entry = *existing;
+    }
+  } catch (const std::exception& e) {
+    m_log.error("journal: cannot accept {}: {}", id, e.what());
+    return reject(id, std::string("server cannot record the job: ") + e.what(), m_config.share_work ? round : 0);
+  }
+  job->sequence = entry.sequence;
+  // Accepted: the row is committed. Only now say so.
+  bool cancelled_early = false;
+  {
+    std::lock_guard lock(m_mutex);
+    cancelled_early = m_early_cancels.erase(id) > 0;
+  }
+  if (cancelled_early) return finish(*job, JobState::cancelled, "cancelled before it was accepted");
+  enqueue(job, note);
+  m_log.info("accepted job {} (priority {}, owner '{}'{}{})", id, job->priority, shown(job->owner),
+             round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note);
+}
+
+void JobLedger::restore(const JournalEntry& entry, const experiment::ExperimentConfig& experiment_config) {
+  auto job = std::make_shared<Job>();
+  job->id = entry.job_id;
+  job->priority = entry.priority;
+  job->sequence = entry.sequence;
+  job->owner = entry.owner;
+  job->config = experiment_config;
+  job->request_json = entry.request_json;
+  job->config_json = entry.config_json;
+  job->attempt = entry.attempt;
+  job->accepted_utc = utc_now();
+  enqueue(job, entry.attempt > 0 ? "resumed after a server restart" : "");
+}
+
+void JobLedger::enqueue(const std::shared_ptr<Job>& job, const std::string& note) {
+  {
+    std::lock_guard lock(m_mutex);
+    m_jobs[job->id] = job;
+  }
+  m_bus.publish_status(job->id, JobState::queued, note, nullptr, job->attempt);
+  m_queue.push(job->priority, job->sequence, job);
+}
+
+void JobLedger::reject(const std::string& id, const std::string& reason, std::uint32_t won_round) {
+  if (won_round > 0) m_bus.write_claim(id, ClaimState::done, won_round, 0);
+  m_log.warn("rejected job '{}': {}", shown(id), shown(reason, 500));
+  m_bus.publish_status(id, JobState::rejected, reason);
+  forget(id);
+}
+
+void JobLedger::start(Job& job) {
+  job.running = true;
+  ++m_running;
+  job.attempt = m_journal.start_attempt(job.id);
+  job.state = JobState::running;
+  ProgressReport first;
+  first.phase = "filling";
+  m_bus.publish_status(job.id, JobState::running, "", &first, job.attempt);
+}
+
+void JobLedger::stopped(Job& job) {
+  job.running = false;
+  --m_running;
+}
+
+void JobLedger::finish(Job& job, JobState state, const std::string& reason, const archive::JobRecord* record,
+                       const std::string& archive_path) {
+  const JobState from = job.state.load();
+  if (!may_follow(from, state) || !(is_final(state) || state == JobState::handed_over)) {
+    m_log.error("job {}: {} cannot follow {}; not recorded", job.id, to_string(state), to_string(from));
+    return;
+  }
+  job.state = state;
+  set_row_state(job.id, state, reason, archive_path);
+  if (state == JobState::handed_over) {
+    m_bus.unregister_status(job.id);  // another server speaks for the job now
+  } else {
+    if (m_config.share_work) m_bus.write_claim(job.id, ClaimState::done, job.round, 0);
+    publish_end(job, state, reason, record, archive_path);
+  }
+  forget(job.id);
+}
+
+void JobLedger::publish_end(const Job& job, JobState state, const std::string& reason,
+                            const archive::JobRecord* record, const std::string& archive_path) {
+  if (state == JobState::done && record != nullptr) {
+    m_bus.publish_result(job.id, state, reason, *record, archive_path);
+    ProgressReport last;
+    last.phase = "done";
+    last.progress = 1.0;
+    last.simulated_s = record->t_s.empty() ? 0.0 : record->t_s.back();
+    last.separated_fraction = record->fraction.empty() ? 0.0 : record->fraction.back();
+    last.steps = record->steps;
+    last.wall_s = record->wall_s;
+    last.eta_s = 0.0;
+    m_bus.publish_status(job.id, state, reason, &last, job.attempt);
+    ++m_done;
+    return;
+  }
+  if (state == JobState::failed) {
+    archive::JobRecord empty;
+    empty.fit = fit_record({}, {});
+    m_bus.publish_result(job.id, state, reason, empty, "");
+  }
+  m_bus.publish_status(job.id, state, reason, nullptr, job.attempt);
+}
+
+void JobLedger::requeue(Job& job, const std::string& reason) {
+  if (!may_follow(job.state.load(), JobState::queued)) {
+    m_log.error("job {}: queued cannot follow {}; not recorded", job.id, to_string(job.state.load()));
+    return;
+  }
+  job.state = JobState::queued;
+  set_row_state(job.id, JobState::queued, reason);
+  m_bus.publish_status(job.id, JobState::queued, reason, nullptr, job.attempt);
+  forget(job.id);
+}
+
+bool JobLedger::cancel(const std::string& id, const std::string& reason) {
+  const auto job = find(id);
+  if (!job) return false;
+  job->cancel_reason = reason;
+  job->stop_reason = StopReason::cancel;
+  if (m_queue.remove(id)) {
+    finish(*job, JobState::cancelled, reason);
+    m_log.info("cancelled queued job {}", id);
+  } else {
+    job->stop.request_stop();  // the worker publishes the outcome (within one engine check)
+    m_log.info("cancelling running job {}", id);
+  }
+  return true;
+}
+
+void JobLedger::cancel_on_arrival(const std::string& id) {
+  std::lock_guard lock(m_mutex);
+  if (m_early_cancels.size() < 10000) m_early_cancels.insert(id);
+}
+
+void JobLedger::hand_over(Job& job, const std::string& reason) {
+  job.cancel_reason = reason;
+  job.stop_reason = StopReason::handover;
+  if (m_queue.remove(job.id)) {
+    finish(job, JobState::handed_over, reason);
+  } else {
+    job.stop.request_stop();  // the worker journals it and publishes nothing
+    m_bus.unregister_status(job.id);
+  }
+}
+
+void JobLedger::interrupt_running() {
+  std::lock_guard lock(m_mutex);
+  for (auto& [id, job] : m_jobs) {
+    if (job->running) {
+      job->stop_reason = StopReason::shutdown;
+      job->stop.request_stop();
+    }
+  }
+}
+
+void JobLedger::set_row_state(const std::string& id, JobState state, const std::string& reason,
+                              const std::string& archive_path) {
+  try {
+    m_journal.set_state(id, state, reason, archive_path);
+  } catch (const std::exception& e) {
+    m_log.error("journal: cannot record job {} as {}: {}", id, to_string(state), e.what());
+  }
+}
+
+void JobLedger::republish(const JournalEntry& entry, const archive::JobRecord* record,
+                          Clock::time_point finished_at) {
+  if (m_config.share_work) m_bus.write_claim(entry.job_id, ClaimState::done, 0, 0);
+  if (entry.state == JobState::done && record != nullptr) {
+    m_bus.publish_result(entry.job_id, entry.state, "", *record, entry.archive_path);
+  }
+  ProgressReport last;
+  last.phase = "done";
+  last.progress = entry.state == JobState::done ? 1.0 : 0.0;
+  m_bus.publish_status(entry.job_id, entry.state, entry.reason, &last, entry.attempt);
+  forget(entry.job_id, finished_at);
+}
+
+std::shared_ptr<Job> JobLedger::find(const std::string& id) const {
+  std::lock_guard lock(m_mutex);
+  const auto it = m_jobs.find(id);
+  return it == m_jobs.end() ? nullptr : it->second;
+}
+
+std::vector<std::string> JobLedger::expired(Clock::time_point limit) {
+  std::vector<std::string> ids;
+  std::lock_guard lock(m_mutex);
+  while (!m_finished.empty() && m_finished.front().first <= limit) {
+    ids.push_back(std::move(m_finished.front().second));
+    m_finished.pop_front();
+  }
+  return ids;
+}
+
+void JobLedger::forget(const std::string& id, Clock::time_point finished_at) {
+  std::lock_guard lock(m_mutex);
+  m_jobs.erase(id);
+  m_finished.emplace_back(finished_at, id);
+}
+
+}  // namespace winnow::server

@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The job ledger: the jobs this server holds (queued or running here), their queue, and every
+// change of a job's state (job_state.hpp says which may follow which). It is the one place that
+// writes a job state into the journal. A job that ends here ends through finish(), which journals
+// the state, writes the done claim and publishes the final status (and result) in that order; a
+// request that is refused ends through reject(). It also keeps the finished ids for the retention.
+// Thread-safe: the main thread and the workers share it.
+
+#include "bus.hpp"
+#include "server_support.hpp"
+
+#include "winnow/archive/archive.hpp"
+#include "winnow/experiment/experiment.hpp"
+#include "winnow/server/job_queue.hpp"
+#include "winnow/server/job_state.hpp"
+#include "winnow/server/journal.hpp"
+#include "winnow/server/server_config.hpp"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+namespace winnow::server {
+
+/// Why a job's run was asked to stop.
+enum class StopReason : int { none = 0, cancel = 1, shutdown = 2, handover = 3 };
+
+struct Job {
+  std::string id;
+  std::int32_t priority = 0;
+  std::uint64_t sequence = 0;
+  std::string owner;
+  experiment::ExperimentConfig config;
+  std::string request_json;
+  std::string config_json;
+  std::string accepted_utc;
+  std::int32_t attempt = 0;
+  std::uint32_t round = 0;  ///< the election this server won (0 = not shared)
+  std::stop_source stop;
+  std::atomic<StopReason> stop_reason{StopReason::none};
+  std::atomic<bool> running{false};
+  std::atomic<JobState> state{JobState::queued};
+  std::string cancel_reason;
+};
+
+class JobLedger {
+ public:
+  JobLedger(const ServerConfig& config, Journal& journal, Bus& bus, spdlog::logger& log)
+      : m_config(config), m_journal(journal), m_bus(bus), m_log(log) {}
+  JobLedger(const JobLedger&) = delete;
+  JobLedger& operator=(const JobLedger&) = delete;
+
+  // --- a job arrives
+  /// Accepts a valid job: its journal row is committed, only then is queued published and the job
+  /// queued. `round` > 0: this server won the job's election (a row our journal holds unfinished
+  /// or handed over is ours again). A re-delivery of an accepted job does nothing.
+  void accept(const std::string& id, const nlohmann::json& request, const experiment::ExperimentConfig& config,
+              std::uint32_t round = 0, const std::string& note = {});
+  /// Queues a job of our journal again after a restart (alone; with work sharing the server bids).
+  void restore(const JournalEntry& entry, const experiment::ExperimentConfig& config);
+  /// Refuses a request: publishes rejected and keeps the id for the retention. `won_round` > 0:
+  /// this server won the job's election, so its done claim is the verdict every server follows.
+  void reject(const std::string& id, const std::string& reason, std::uint32_t won_round = 0);
+
+  // --- the life of a job
+  /// The next job to run, highest priority first; null when stop is requested.
+  [[nodiscard]] std::shared_ptr<Job> next(std::stop_token stop) { return m_queue.pop(stop); }
+  /// queued → running: attempt + 1 in the journal, running published.
+  void start(Job& job);
+  /// The run has returned, whatever its outcome.
+  void stopped(Job& job);
+  /// The one way a held job ends here (done, failed, cancelled, handed_over): journals the state,
+  /// then, unless handed over (another server speaks for it; our status is unregistered), writes
+  /// the done claim and publishes the final status, with the result for done (`record`, archived
+  /// at `archive_path`) and failed. The job is forgotten and kept for the retention.
+  void finish(Job& job, JobState state, const std::string& reason, const archive::JobRecord* record = nullptr,
+              const std::string& archive_path = {});
+  /// running → queued: interrupted by shutdown; it runs again after a restart (or elsewhere).
+  void requeue(Job& job, const std::string& reason);
+
+  // --- asked from outside
+  /// A client's cancel: a queued job is cancelled at once, a running one at the engine's next stop
+  /// check. false when the job is not held here.
+  bool cancel(const std::string& id, const std::string& reason);
+  /// A cancel for a job not seen yet: applied if it is accepted later (at most 10 000 remembered).
+  void cancel_on_arrival(const std::string& id);
+  /// Another server holds a job held here: a queued one is handed over at once, a running one
+  /// stops at the engine's next check.
+  void hand_over(Job& job, const std::string& reason);
+  /// Stops every running job for shutdown; they stay queued in the journal.
+  void interrupt_running();
+  /// The state of a journal row whose job is not held here (nothing is published: another server
+  /// speaks for it, or recovery republishes it).
+  void set_row_state(const std::string& id, JobState state, const std::string& reason,
+                     const std::string& archive_path = {});
+  /// Republishes a finished row (status; result when done, from `record`) after a restart and
+  /// keeps it for the rest of its retention.
+  void republish(const JournalEntry& entry, const archive::JobRecord* record, Clock::time_point finished_at);
+
+  // --- what it knows
+  [[nodiscard]] std::shared_ptr<Job> find(const std::string& id) const;
+  [[nodiscard]] std::size_t queued() const { return m_queue.size(); }
+  [[nodiscard]] int running() const { return m_running.load(); }
+  [[nodiscard]] std::uint64_t done() const { return m_done.load(); }
+  /// The ids of jobs finished before `limit`, taken off the retention list.
+  [[nodiscard]] std::vector<std::string> expired(Clock::time_point limit);
+
+ private:
+  void enqueue(const std::shared_ptr<Job>& job, const std::string& note);
+  void publish_end(const Job& job, JobState state, const std::string& reason, const archive::JobRecord* record,
+                   const std::string& archive_path);
+  void forget(const std::string& id, Clock::time_point finished_at = Clock::now());
+
+  const ServerConfig& m_config;
+  Journal& m_journal;
+  Bus& m_bus;
+  spdlog::logger& m_log;
+  JobQueue<Job> m_queue;
+  mutable std::mutex m_mutex;  ///< guards the three below
+  std::map<std::string, std::shared_ptr<Job>> m_jobs;                  ///< queued or running here
+  std::deque<std::pair<Clock::time_point, std::string>> m_finished;    ///< for the retention, oldest first
+  std::set<std::string> m_early_cancels;                               ///< cancels of ids not seen yet
+  std::atomic<int> m_running{0};
+  std::atomic<std::uint64_t> m_done{0};
+};
+
+}  // namespace winnow::server

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: MIT
+#include "work_sharing.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <tuple>
+
+namespace winnow::server {
+
+namespace {
+/// A newly started server decides no election before this: the other servers' transient-local
+/// claims arrive within it on loopback and on a LAN.
+constexpr std::chrono::milliseconds discovery_grace{1000};
+}  // namespace
+
+WorkSharing::WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& ledger, spdlog::logger& log)
+    : m_config(config), m_bus(bus), m_ledger(ledger), m_log(log) {}
+
+std::int64_t WorkSharing::load_milli() const {
+  std::int64_t bidding = 0;
+  for (const auto& [id, candidate] : m_candidates) bidding += candidate.bidding ? 1 : 0;
+  const auto busy = static_cast<std::int64_t>(m_ledger.queued()) + m_ledger.running() + bidding;
+  return busy * 1000 / std::max(1, m_config.resolved_workers());
+}
+
+void WorkSharing::offer(const std::string& id, const nlohmann::json& request,
+                        const experiment::ExperimentConfig& experiment_config, bool in_journal) {
+  Candidate candidate;
+  candidate.request = request;
+  candidate.config = experiment_config;
+  candidate.in_journal = in_journal;
+  auto& c = m_candidates[id] = std::move(candidate);
+  if (m_claims.holder(id) != nullptr) return;  // elect() settles it: finished → dropped, owned → stand by
+  bid(id, c, std::max<std::uint32_t>(1, m_claims.max_round(id)));
+}
+
+void WorkSharing::stand_by(const Job& job, const std::string& holder) {
+  m_bus.write_claim(job.id, ClaimState::bid, job.round, 0);
+  Candidate c;
+  try {
+    c.request = nlohmann::json::parse(job.request_json);
+  } catch (const std::exception&) {
+    c.request = nlohmann::json::object();
+  }
+  c.config = job.config;
+  c.in_journal = true;
+  c.round = job.round;
+  c.last_owner = holder;
+  m_candidates[job.id] = std::move(c);
+}
+
+void WorkSharing::own(const WonJob& job) { m_bus.write_claim(job.id, ClaimState::owner, job.round, job.load); }
+
+void WorkSharing::bid(const std::string& id, Candidate& c, std::uint32_t round) {
+  c.bidding = true;
+  c.round = round;
+  c.load = load_milli();
+  m_bus.write_claim(id, ClaimState::bid, round, c.load);
+  const auto now = Clock::now();
+  // Alone on the domain (no other ServerInfo) a bid needs no settling; a new server waits for
+  // discovery first either way.
+  c.decide_at = std::max(m_peers.empty() ? now : now + from_seconds(m_config.claim_settle_s),
+                         m_started_at + discovery_grace);
+  m_log.debug("bid for job {} (round {}, load {})", id, round, c.load);
+}
+
+Election WorkSharing::elect() {
+  const auto now = Clock::now();
+  Election election;
+  std::vector<std::string> won, dropped;
+  for (auto& [id, c] : m_candidates) {
+    if (const Claim* holder = m_claims.holder(id)) {
+      if (holder->state == ClaimState::done) {
+        if (c.in_journal) election.handed_over.emplace_back(id, "finished by server " + holder->server_id);
+        m_log.info("job {} was finished by server {}; not running it", id, holder->server_id);
+        dropped.push_back(id);
+        continue;
+      }
+      if (c.bidding || c.last_owner != holder->server_id) {
+        m_log.info("job {} is owned by server {} (round {}); standing by", id, holder->server_id, holder->round);
+        if (c.in_journal) election.handed_over.emplace_back(id, "taken over by server " + holder->server_id);
+      }
+      c.bidding = false;
+      c.last_owner = holder->server_id;
+      c.round = std::max(c.round, holder->round);  // its claim is forgotten once it lapses
+      continue;
+    }
+    if (!c.bidding) {  // the owner is gone before the job was done: the next round
+      m_log.info("job {}: the claim of server {} lapsed; bidding to take it over", id, c.last_owner);
+      bid(id, c, std::max(m_claims.max_round(id), c.round) + 1);
+      continue;
+    }
+    if (now < c.decide_at) continue;
+    if (const auto top = m_claims.max_bid_round(id); top > c.round) {
+      bid(id, c, top);  // others already moved on to a later round: join it
+      continue;
+    }
+    Claim mine;
+    mine.server_id = m_config.server_id;
+    mine.round = c.round;
+    mine.load = c.load;
+    if (m_claims.winner(id, mine) == m_config.server_id) {
+      won.push_back(id);
+    } else {
+      c.decide_at = now + from_seconds(m_config.claim_settle_s);  // the winner claims ownership (or its bid lapses) meanwhile
+    }
+  }
+  for (const auto& id : dropped) m_candidates.erase(id);
+  for (const auto& id : won) {
+    auto node = m_candidates.extract(id);
+    Candidate& c = node.mapped();
+    WonJob job;
+    job.id = id;
+    job.request = std::move(c.request);
+    job.config = std::move(c.config);
+    job.round = c.round;
+    job.load = c.load;
+    if (!c.last_owner.empty()) {
+      job.note = "taken over from server " + c.last_owner;
+    } else if (c.in_journal) {
+      job.note = "resumed after a server restart";
+    }
+    election.won.push_back(std::move(job));
+  }
+  return election;
+}
+
+std::set<std::string> WorkSharing::take_claims() {
+  std::set<std::string> changed;
+  for (auto& news : m_bus.take_claims()) {
+    if (news.claim) m_claims.update(news.job_id, std::move(*news.claim));
+    if (news.lapsed) {
+      m_log.debug("claim of server {} on job {} lapsed", shown(news.server_id), shown(news.job_id));
+      m_claims.lapse(news.job_id, news.server_id);
+    }
+    changed.insert(news.job_id);
+  }
+  return changed;
+}
+
+std::optional<std::string> WorkSharing::overruled(const std::string& id, std::uint32_t round) const {
+  const Claim* holder = m_claims.holder(id);
+  if (holder == nullptr) return std::nullopt;
+  // Two owners (claims crossed, or a lease lapsed while the owner was alive): the same rule on
+  // every server keeps one. Ours loses to a done claim or to a lower (round, server id).
+  const bool we_lose =
+      holder->state == ClaimState::done || std::tie(holder->round, holder->server_id) < std::tie(round, m_config.server_id);
+  if (!we_lose) return std::nullopt;
+  return holder->server_id;
+}
+
+void WorkSharing::note_peer(const std::string& server_id, bool alive) {
+  if (alive) {
+    if (m_peers.insert(server_id).second) m_log.info("sees server {}", shown(server_id));
+  } else if (m_peers.erase(server_id) > 0) {
+    m_log.info("server {} is gone", shown(server_id));
+  }
+}
+
+std::optional<std::string> WorkSharing::finished_by(const std::string& id) const {
+  if (!m_claims.finished(id)) return std::nullopt;
+  return m_claims.holder(id)->server_id;
+}
+
+}  // namespace winnow::server

@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Work sharing (README "Several servers on one domain"): the claim book of the other servers'
+// JobClaims, the jobs this server may have to run (candidates), bidding and the election. Every
+// server that sees a valid request bids for it; after claim_settle_s the alive bids elect one
+// owner (ClaimBook's rules), which alone journals, queues, runs and publishes the job. The others
+// stand by; when the owner's claim loses liveliness (its process died) or is disposed (it
+// stopped) before the job is done, they bid again in the next round and the winner takes it over.
+// elect() returns the jobs this server won; the caller accepts them (or rejects them when its
+// queue is full). Main thread only.
+
+#include "bus.hpp"
+#include "job_ledger.hpp"
+#include "server_support.hpp"
+
+#include "winnow/experiment/experiment.hpp"
+#include "winnow/server/claim_book.hpp"
+#include "winnow/server/server_config.hpp"
+
+#include <nlohmann/json.hpp>
+#include <spdlog/logger.h>
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace winnow::server {
+
+/// A job this server won: it writes the owner claim (own()) and accepts it.
+struct WonJob {
+  std::string id;
+  nlohmann::json request;
+  experiment::ExperimentConfig config;
+  std::uint32_t round = 0;
+  std::int64_t load = 0;
+  std::string note;  ///< "taken over from server X", "resumed after a server restart", or empty
+};
+
+struct Election {
+  std::vector<WonJob> won;
+  /// Rows of our journal whose job another server holds or finished: (id, reason) for handed_over.
+  std::vector<std::pair<std::string, std::string>> handed_over;
+};
+
+class WorkSharing {
+ public:
+  WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& ledger, spdlog::logger& log);
+
+  /// A valid job: bids for it, or stands by while another server holds it. `in_journal`: our
+  /// journal has its row (a restart).
+  void offer(const std::string& id, const nlohmann::json& request, const experiment::ExperimentConfig& config,
+             bool in_journal);
+  /// Another server holds a job we owned (`holder`): back to a bid claim, standing by for it.
+  void stand_by(const Job& job, const std::string& holder);
+  /// Writes the owner claim of a job won (before it is accepted).
+  void own(const WonJob& job);
+  /// Decides the bids that are due; returns what this server won.
+  [[nodiscard]] Election elect();
+
+  /// Takes the other servers' claims; returns the ids whose claims changed.
+  [[nodiscard]] std::set<std::string> take_claims();
+  /// The server that holds a job we own in `round`, when its claim beats ours: a done claim, or
+  /// an owner with a lower (round, server id) — two owners, one keeps it (README "conflicts").
+  [[nodiscard]] std::optional<std::string> overruled(const std::string& id, std::uint32_t round) const;
+  /// Another server came (alive) or went (its ServerInfo lost liveliness).
+  void note_peer(const std::string& server_id, bool alive);
+
+  [[nodiscard]] bool is_candidate(const std::string& id) const { return m_candidates.contains(id); }
+  /// The server whose done claim finished the job, if any did.
+  [[nodiscard]] std::optional<std::string> finished_by(const std::string& id) const;
+  /// Forgets finished jobs last heard of before `limit` (the retention).
+  void purge(Clock::time_point limit) { m_claims.purge(limit); }
+
+ private:
+  /// A valid job this server knows but does not own: it bids for it, or stands by while another
+  /// server owns it and bids again when that owner's claim lapses.
+  struct Candidate {
+    nlohmann::json request;
+    experiment::ExperimentConfig config;
+    bool bidding = false;  ///< our bid of `round` is on the bus and undecided
+    std::uint32_t round = 0;
+    std::int64_t load = 0;
+    Clock::time_point decide_at{};
+    std::string last_owner;   ///< who held it last (for the "taken over from" note)
+    bool in_journal = false;  ///< our journal has a row (restart, or handed over earlier)
+  };
+  void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
+  /// 1000 × (queued + running + bidding) / workers.
+  [[nodiscard]] std::int64_t load_milli() const;
+
+  const ServerConfig& m_config;
+  Bus& m_bus;
+  const JobLedger& m_ledger;
+  spdlog::logger& m_log;
+  ClaimBook m_claims;                             ///< the other servers' claims
+  std::map<std::string, Candidate> m_candidates;  ///< jobs we may have to run
+  std::set<std::string> m_peers;                  ///< the other servers seen alive
+  Clock::time_point m_started_at = Clock::now();
+};
+
+}  // namespace winnow::server

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The workers: threads that take the next job off the ledger's queue and run it (run_job on this
+// thread with the job's stop token), stream its progress and curve onto the bus, archive a
+// finished run through the one HDF5 thread and end the job through the ledger.
+
+#include "bus.hpp"
+#include "job_ledger.hpp"
+
+#include "winnow/server/archive_thread.hpp"
+#include "winnow/server/server_config.hpp"
+
+#include <spdlog/logger.h>
+
+#include <memory>
+#include <stop_token>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace winnow::server {
+
+class WorkerPool {
+ public:
+  /// `versions`: the software versions archived with each job.
+  WorkerPool(const ServerConfig& config, JobLedger& ledger, Bus& bus, ArchiveThread& archive, std::string versions,
+             spdlog::logger& log)
+      : m_config(config), m_ledger(ledger), m_bus(bus), m_archive(archive), m_versions(std::move(versions)),
+        m_log(log) {}
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+  ~WorkerPool() { join(); }
+
+  void start(int count);
+  /// Idle workers leave; busy ones finish their job first.
+  void request_stop();
+  /// Waits for every worker to leave.
+  void join() { m_threads.clear(); }
+
+ private:
+  void loop(std::stop_token stop);
+  void run_one(Job& job);
+
+  const ServerConfig& m_config;
+  JobLedger& m_ledger;
+  Bus& m_bus;
+  ArchiveThread& m_archive;
+  std::string m_versions;
+  spdlog::logger& m_log;
+  std::vector<std::jthread> m_threads;
+};
+
+}  // namespace winnow::server
