@@ -7,10 +7,6 @@
 
 #include <filesystem>
 
-#ifndef WINNOW_VERSION
-#define WINNOW_VERSION "0.0.0"
-#endif
-
 namespace winnow::server {
 
 namespace {
@@ -200,7 +196,7 @@ void Bus::publish_result(const std::string& id, JobState state, const std::strin
 
 void Bus::publish_info(const ServerInfoFacts& facts) {
   const std::string host = host_name();
-  const std::string version = WINNOW_VERSION;
+  const std::string version = winnow_version;
   const std::string lifecycle(to_string(facts.state));
   const std::string archive_dir = std::filesystem::absolute(m_config.archive_dir).string();
   std::vector<char*> names;

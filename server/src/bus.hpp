@@ -57,23 +57,11 @@ class Bus {
 
   // --- what arrives (each calls fn for every valid sample taken)
   template <class Fn>
-  void take_crop_sets(Fn&& fn) {
-    m_crop_set_reader.take([&](const msg::CropParameterSet& set, const dds_sample_info_t& info) {
-      if (info.valid_data) fn(set);
-    });
-  }
+  void take_crop_sets(Fn&& fn) { take_valid(m_crop_set_reader, fn); }
   template <class Fn>
-  void take_requests(Fn&& fn) {
-    m_request_reader.take([&](const msg::JobRequest& request, const dds_sample_info_t& info) {
-      if (info.valid_data) fn(request);
-    });
-  }
+  void take_requests(Fn&& fn) { take_valid(m_request_reader, fn); }
   template <class Fn>
-  void take_cancels(Fn&& fn) {
-    m_cancel_reader.take([&](const msg::JobCancel& cancel, const dds_sample_info_t& info) {
-      if (info.valid_data) fn(cancel);
-    });
-  }
+  void take_cancels(Fn&& fn) { take_valid(m_cancel_reader, fn); }
   /// fn(server id, alive) for each other server that appeared (alive) or went away.
   template <class Fn>
   void take_peers(Fn&& fn) {
@@ -109,6 +97,13 @@ class Bus {
   void dispose(const std::string& id);
 
  private:
+  template <class T, class Fn>
+  static void take_valid(const dds::DataReader<T>& reader, Fn& fn) {
+    reader.take([&](const T& sample, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(sample);
+    });
+  }
+
   const ServerConfig& m_config;
   spdlog::logger& m_log;
   std::int64_t m_started_ns;

@@ -35,10 +35,6 @@
 #include <filesystem>
 #include <thread>
 
-#ifndef WINNOW_VERSION
-#define WINNOW_VERSION "0.0.0"
-#endif
-
 namespace winnow::server {
 
 std::string_view to_string(LifecycleState state) {
@@ -130,7 +126,7 @@ Server::Impl::Impl(ServerConfig c)
       }()),
       m_signals(block_handled_signals()),
       m_log(make_logger(m_config)),
-      m_versions(std::string("winnow ") + WINNOW_VERSION + "; Cyclone DDS " + DDS_VERSION + "; " +
+      m_versions(std::string("winnow ") + winnow_version + "; Cyclone DDS " + DDS_VERSION + "; " +
                  archive::hdf5_version()),
       m_journal(m_config.resolved_journal_path()),
       m_bus(m_config, *m_log),

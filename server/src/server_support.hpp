@@ -11,7 +11,14 @@
 #include <string>
 #include <string_view>
 
+#ifndef WINNOW_VERSION
+#define WINNOW_VERSION "0.0.0"
+#endif
+
 namespace winnow::server {
+
+/// This build's version (the project version CMake passes in).
+inline constexpr const char* winnow_version = WINNOW_VERSION;
 
 using Clock = std::chrono::steady_clock;
 

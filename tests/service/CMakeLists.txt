@@ -14,7 +14,7 @@ set_tests_properties(service_claim_book PROPERTIES LABELS "service" TIMEOUT 30)
 
 # The job states and their stored names (no DDS).
 add_executable(job_state_test job_state_test.cpp)
-target_link_libraries(job_state_test PRIVATE winnow::server)
+target_link_libraries(job_state_test PRIVATE winnow::server GTest::gtest_main)
 winnow_target_defaults(job_state_test)
 add_test(NAME service_job_state COMMAND job_state_test)
 set_tests_properties(service_job_state PROPERTIES LABELS "service" TIMEOUT 30)

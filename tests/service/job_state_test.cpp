@@ -3,63 +3,65 @@
 // stores must never change (old journals must load), and the transition table.
 #include "winnow/server/job_state.hpp"
 
-#include <cstdio>
+#include <gtest/gtest.h>
+
 #include <string_view>
+#include <utility>
 
-using namespace winnow::server;
-
+namespace winnow::server {
 namespace {
 
-int failures = 0;
-void check(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "FAIL: %s\n", what);
-    ++failures;
+// The stored names, exactly as journals written by earlier versions hold them.
+constexpr std::pair<JobState, std::string_view> stored[] = {
+    {JobState::queued, "queued"}, {JobState::running, "running"},     {JobState::done, "done"},
+    {JobState::failed, "failed"}, {JobState::cancelled, "cancelled"}, {JobState::handed_over, "handed_over"},
+    {JobState::rejected, "rejected"},
+};
+
+TEST(JobState, StoredNamesRoundTrip) {
+  for (const auto& [state, name] : stored) {
+    EXPECT_EQ(to_string(state), name);
+    EXPECT_EQ(parse_job_state(name), state) << name;
   }
+  EXPECT_FALSE(parse_job_state("Queued").has_value());
+  EXPECT_FALSE(parse_job_state("").has_value());
+}
+
+TEST(JobState, TransitionsTheServerMakes) {
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::running));
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::queued));  // accepted again with a new note
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::cancelled));
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::handed_over));
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::done));    // restart: the archive exists
+  EXPECT_TRUE(may_follow(JobState::queued, JobState::failed));  // restart: unreadable configuration
+  EXPECT_TRUE(may_follow(JobState::running, JobState::done));
+  EXPECT_TRUE(may_follow(JobState::running, JobState::failed));
+  EXPECT_TRUE(may_follow(JobState::running, JobState::cancelled));
+  EXPECT_TRUE(may_follow(JobState::running, JobState::queued));  // shutdown
+  EXPECT_TRUE(may_follow(JobState::running, JobState::handed_over));
+  EXPECT_TRUE(may_follow(JobState::handed_over, JobState::queued));  // won back
+  EXPECT_TRUE(may_follow(JobState::handed_over, JobState::handed_over));
+}
+
+TEST(JobState, TransitionsItMustNot) {
+  EXPECT_FALSE(may_follow(JobState::running, JobState::running));
+  EXPECT_FALSE(may_follow(JobState::handed_over, JobState::done));
+  EXPECT_FALSE(may_follow(JobState::queued, JobState::rejected));
+  for (const auto& [from, from_name] : stored) {
+    if (!is_final(from)) continue;
+    for (const auto& [to, to_name] : stored) EXPECT_FALSE(may_follow(from, to)) << from_name << " → " << to_name;
+  }
+}
+
+TEST(JobState, FinalStates) {
+  EXPECT_TRUE(is_final(JobState::done));
+  EXPECT_TRUE(is_final(JobState::failed));
+  EXPECT_TRUE(is_final(JobState::cancelled));
+  EXPECT_TRUE(is_final(JobState::rejected));
+  EXPECT_FALSE(is_final(JobState::queued));
+  EXPECT_FALSE(is_final(JobState::running));
+  EXPECT_FALSE(is_final(JobState::handed_over));
 }
 
 }  // namespace
-
-int main() {
-  // The stored names, exactly as journals written by earlier versions hold them.
-  const std::pair<JobState, std::string_view> stored[] = {
-      {JobState::queued, "queued"}, {JobState::running, "running"},         {JobState::done, "done"},
-      {JobState::failed, "failed"}, {JobState::cancelled, "cancelled"}, {JobState::handed_over, "handed_over"},
-      {JobState::rejected, "rejected"},
-  };
-  for (const auto& [state, name] : stored) {
-    check(to_string(state) == name, "to_string gives the stored name");
-    check(parse_job_state(name) == state, "parse reads the stored name back");
-  }
-  check(!parse_job_state("Queued").has_value(), "names are case-sensitive");
-  check(!parse_job_state("").has_value(), "the empty name is no state");
-
-  // The transitions the server makes.
-  check(may_follow(JobState::queued, JobState::running), "queued → running");
-  check(may_follow(JobState::queued, JobState::queued), "queued → queued (re-won)");
-  check(may_follow(JobState::queued, JobState::cancelled), "queued → cancelled");
-  check(may_follow(JobState::queued, JobState::handed_over), "queued → handed_over");
-  check(may_follow(JobState::running, JobState::done), "running → done");
-  check(may_follow(JobState::running, JobState::failed), "running → failed");
-  check(may_follow(JobState::running, JobState::cancelled), "running → cancelled");
-  check(may_follow(JobState::running, JobState::queued), "running → queued (shutdown)");
-  check(may_follow(JobState::running, JobState::handed_over), "running → handed_over");
-  check(may_follow(JobState::handed_over, JobState::queued), "handed_over → queued (won back)");
-  check(may_follow(JobState::handed_over, JobState::handed_over), "handed_over → handed_over");
-  // And those it must not.
-  check(!may_follow(JobState::running, JobState::running), "running ↛ running");
-  check(!may_follow(JobState::handed_over, JobState::done), "handed_over ↛ done");
-  check(!may_follow(JobState::queued, JobState::rejected), "an accepted job is never rejected");
-  for (const auto& [final_state, name] : stored) {
-    if (!is_final(final_state)) continue;
-    for (const auto& [next, next_name] : stored) check(!may_follow(final_state, next), "nothing follows a final state");
-  }
-  check(is_final(JobState::done) && is_final(JobState::failed) && is_final(JobState::cancelled) &&
-            is_final(JobState::rejected),
-        "done, failed, cancelled, rejected are final");
-  check(!is_final(JobState::queued) && !is_final(JobState::running) && !is_final(JobState::handed_over),
-        "queued, running, handed_over are not final");
-
-  if (failures == 0) std::puts("job states: all checks passed");
-  return failures == 0 ? 0 : 1;
-}
+}  // namespace winnow::server
