@@ -3,6 +3,7 @@
 add_library(winnow_analysis
   src/comparison.cpp
   src/curve_fit.cpp
+  src/curve_summary.cpp
   src/design.cpp
   src/distributions.cpp
   src/input_error.cpp

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <type_traits>
 #include <unistd.h>
 
 namespace winnow::archive {
@@ -56,6 +57,57 @@ std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
   std::uint64_t value = 0;
   object.openAttribute(name).read(H5::PredType::NATIVE_UINT64, &value);
   return value;
+}
+
+// The attributes of one model's fit, by name: writing and reading walk this one list.
+template <class Fit, class Visitor>
+  requires std::is_same_v<std::remove_const_t<Fit>, ModelFitRecord>
+void visit_fit(Fit& fit, Visitor&& visit) {
+  visit("model", fit.model);
+  visit("a", fit.a);
+  visit("b", fit.b);
+  visit("a_stderr", fit.a_stderr);
+  visit("b_stderr", fit.b_stderr);
+  visit("r2", fit.r2);
+  visit("rmse", fit.rmse);
+  visit("t50_fit", fit.t50_fit_s);
+  visit("t80_fit", fit.t80_fit_s);
+  visit("t90_fit", fit.t90_fit_s);
+  visit("converged", fit.converged);
+  visit("message", fit.message);
+}
+
+void put_fit(H5::H5Object& group, const ModelFitRecord& fit) {
+  visit_fit(fit, [&](const char* name, const auto& value) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, bool>) {
+      put(group, name, std::uint64_t{value ? 1u : 0u});
+    } else {
+      put(group, name, value);
+    }
+  });
+}
+
+// Absent attributes read as NaN, "" and false.
+ModelFitRecord get_fit(const H5::H5Object& group) {
+  ModelFitRecord fit;
+  visit_fit(fit, [&](const char* name, auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, bool>) value = get_u64(group, name) != 0;
+    else if constexpr (std::is_same_v<T, double>) value = get_double(group, name);
+    else value = get_string(group, name);
+  });
+  return fit;
+}
+
+// A fit that an archive written before it was kept does not hold.
+ModelFitRecord not_archived(std::string model) {
+  ModelFitRecord fit;
+  visit_fit(fit, [](const char*, auto& value) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, double>) value = std::nan("");
+  });
+  fit.model = std::move(model);
+  fit.message = "not in this archive";
+  return fit;
 }
 
 /// A chunked, shuffled, deflated float64 table (rows × columns) with an unlimited first dimension.
@@ -150,18 +202,12 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record) {
     write_pairs(job, "curve", record.t_s, record.fraction);
     write_pairs(job, "straw_passed", record.straw_passed_t_s, record.straw_passed_mass_kg);
     H5::Group fit = job.createGroup("fit");
-    put(fit, "model", record.fit.model);
-    put(fit, "a", record.fit.a);
-    put(fit, "b", record.fit.b);
-    put(fit, "a_stderr", record.fit.a_stderr);
-    put(fit, "b_stderr", record.fit.b_stderr);
-    put(fit, "r2", record.fit.r2);
-    put(fit, "rmse", record.fit.rmse);
-    put(fit, "t50_fit", record.fit.t50_fit_s);
-    put(fit, "t80_fit", record.fit.t80_fit_s);
-    put(fit, "t90_fit", record.fit.t90_fit_s);
+    put_fit(fit, record.fit);
+    put(fit, "t50_raw", record.fit.t50_raw_s);
     put(fit, "t80_raw", record.fit.t80_raw_s);
-    put(fit, "converged", std::uint64_t{record.fit.converged ? 1u : 0u});
+    put(fit, "t90_raw", record.fit.t90_raw_s);
+    H5::Group logistic = fit.createGroup("logistic");
+    put_fit(logistic, record.fit.logistic);
     H5::Group snapshots = job.createGroup("snapshots");
     for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
       const auto& s = record.snapshots[k];
@@ -240,18 +286,11 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
       record.straw_passed_mass_kg.push_back(straw[2 * i + 1]);
     }
     H5::Group fit = job.openGroup("fit");
-    record.fit.model = get_string(fit, "model");
-    record.fit.a = get_double(fit, "a");
-    record.fit.b = get_double(fit, "b");
-    record.fit.a_stderr = get_double(fit, "a_stderr");
-    record.fit.b_stderr = get_double(fit, "b_stderr");
-    record.fit.r2 = get_double(fit, "r2");
-    record.fit.rmse = get_double(fit, "rmse");
-    record.fit.t50_fit_s = get_double(fit, "t50_fit");
-    record.fit.t80_fit_s = get_double(fit, "t80_fit");
-    record.fit.t90_fit_s = get_double(fit, "t90_fit");
+    static_cast<ModelFitRecord&>(record.fit) = get_fit(fit);
+    record.fit.t50_raw_s = get_double(fit, "t50_raw");
     record.fit.t80_raw_s = get_double(fit, "t80_raw");
-    record.fit.converged = get_u64(fit, "converged") != 0;
+    record.fit.t90_raw_s = get_double(fit, "t90_raw");
+    record.fit.logistic = fit.nameExists("logistic") ? get_fit(fit.openGroup("logistic")) : not_archived("logistic");
     if (with_snapshots && job.nameExists("snapshots")) {
       H5::Group snapshots = job.openGroup("snapshots");
       for (hsize_t k = 0; k < snapshots.getNumObjs(); ++k) {

@@ -78,7 +78,7 @@ std::vector<CaseResult> run_straw_bed(const StrawBedCase& c) {
   config.settings.box_length_x_m = c.box_m;
   config.settings.box_length_y_m = c.box_m;
   config.settings.threads = c.threads;
-  engine::SimulationConfig scene = experiment::initial_scene(config);
+  engine::SimulationConfig scene = experiment::initial_scene(experiment::validate(config).value());
   b.dt_s = scene.integration.dt_s;
   engine::Simulation sim(std::move(scene));
   Counter counter;

@@ -129,7 +129,7 @@ experiment::ExperimentSettings settings_from_json(const json& object, const expe
   return struct_from_json(object, base, prefix, errors);
 }
 
-experiment::ExperimentConfig experiment_from_json(const json& document) {
+experiment::ValidExperiment experiment_from_json(const json& document) {
   std::vector<ConfigError> errors;
   if (!document.is_object()) throw ConfigErrors({{"(document)", describe(document), "a JSON object"}});
 
@@ -157,9 +157,10 @@ experiment::ExperimentConfig experiment_from_json(const json& document) {
   };
   config.crop = crop_from_json(section("crop"), base ? &base->crop : nullptr, "crop", errors);
   config.settings = settings_from_json(section("settings"), base ? &base->settings : nullptr, "settings", errors);
-  if (errors.empty()) errors = experiment::validate(config);
   if (!errors.empty()) throw ConfigErrors(std::move(errors));
-  return config;
+  auto validation = experiment::validate(std::move(config));
+  if (!validation.ok()) throw ConfigErrors(validation.errors());
+  return std::move(validation).value();
 }
 
 json to_json(const experiment::CropParameters& crop) {

@@ -9,19 +9,12 @@
 #include <limits>
 #include <numbers>
 #include <random>
-#include <sstream>
+#include <cstdio>
 
 namespace winnow::experiment {
 namespace {
 
 using engine::Vec3;
-
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 // Collects range errors with the field's full name.
 class Checker {
@@ -37,11 +30,11 @@ class Checker {
   void in_range(const std::string& field, double value, double low, double high, bool low_open = false) {
     const bool above_low = low_open ? value > low : value >= low;
     if (!std::isfinite(value) || !above_low || value > high) {
-      fail(field, value, std::string(low_open ? "in (" : "in [") + number(low) + ", " + number(high) + "]");
+      fail(field, value, std::string(low_open ? "in (" : "in [") + number_text(low) + ", " + number_text(high) + "]");
     }
   }
   void fail(const std::string& field, double value, const std::string& expected) {
-    m_errors.push_back({field, number(value), expected});
+    m_errors.push_back({field, number_text(value), expected});
   }
   void fail(const std::string& field, const std::string& value, const std::string& expected) {
     m_errors.push_back({field, value, expected});
@@ -55,17 +48,6 @@ double footprint_m2(const ExperimentSettings& s) { return s.box_length_x_m * s.b
 
 double straw_mass_kg(const CropParameters& c) { return c.straw_length_m * c.straw_unit_mass_kg_per_m; }
 
-std::size_t straw_count_for(const ExperimentConfig& config) {
-  return static_cast<std::size_t>(
-      std::llround(config.settings.straw_area_density_kg_per_m2 * footprint_m2(config.settings) /
-                   straw_mass_kg(config.crop)));
-}
-
-std::size_t grain_count_for(const ExperimentConfig& config) {
-  return static_cast<std::size_t>(std::llround(config.settings.grain_area_density_kg_per_m2 *
-                                               footprint_m2(config.settings) / config.crop.grain_mass_kg));
-}
-
 // Straws are laid in horizontal layers this far apart (centre to centre, as a multiple of 2R):
 // a small gap so that no two straws overlap when placed.
 constexpr double layer_spacing_factor = 1.1;
@@ -78,7 +60,7 @@ double fill_height_m(const ExperimentConfig& config) {
   const auto& c = config.crop;
   const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
   const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
-  const double layers = std::ceil(static_cast<double>(straw_count_for(config)) / per_layer);
+  const double layers = std::ceil(static_cast<double>(body_count(config).straws) / per_layer);
   return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
 }
 
@@ -301,6 +283,23 @@ class PassCounter final : public engine::Observer {
 
 }  // namespace
 
+std::string number_text(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+BodyCount body_count(const ExperimentConfig& config) {
+  const auto& c = config.crop;
+  const auto& s = config.settings;
+  BodyCount count;
+  count.straws = static_cast<std::size_t>(
+      std::llround(s.straw_area_density_kg_per_m2 * footprint_m2(s) / straw_mass_kg(c)));
+  count.kernels = static_cast<std::size_t>(std::llround(s.grain_area_density_kg_per_m2 * footprint_m2(s) / c.grain_mass_kg));
+  count.nodes_per_straw = static_cast<std::size_t>(c.straw_segments + 1);
+  return count;
+}
+
 engine::StrawProperties straw_properties(const CropParameters& c) {
   engine::StrawProperties p;
   p.outer_radius_m = c.straw_radius_m;
@@ -332,7 +331,10 @@ bool from_string(std::string_view name, engine::NormalModel& out) {
   return false;
 }
 
-std::vector<ConfigError> validate(const ExperimentConfig& config) {
+namespace {
+
+// Every problem of validate(), in the order the checks run.
+std::vector<ConfigError> problems(const ExperimentConfig& config) {
   std::vector<ConfigError> errors;
   Checker check(errors);
   const auto& c = config.crop;
@@ -341,7 +343,7 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   check.positive("crop.straw_length_m", c.straw_length_m);
   check.positive("crop.straw_radius_m", c.straw_radius_m);
   if (!(c.straw_wall_m > 0.0 && c.straw_wall_m <= c.straw_radius_m)) {
-    check.fail("crop.straw_wall_m", c.straw_wall_m, "> 0 and ≤ crop.straw_radius_m (" + number(c.straw_radius_m) + ")");
+    check.fail("crop.straw_wall_m", c.straw_wall_m, "> 0 and ≤ crop.straw_radius_m (" + number_text(c.straw_radius_m) + ")");
   }
   check.positive("crop.straw_bending_modulus_pa", c.straw_bending_modulus_pa);
   check.positive("crop.straw_tensile_modulus_pa", c.straw_tensile_modulus_pa);
@@ -356,7 +358,7 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   check.non_negative("crop.grain_radius_spread_m", c.grain_radius_spread_m);
   if (c.grain_radius_spread != SpreadKind::none && c.grain_radius_m > 0.0 && min_grain_radius_m(c) <= 0.0) {
     check.fail("crop.grain_radius_spread_m", c.grain_radius_spread_m,
-               std::string("< ") + number(c.grain_radius_spread == SpreadKind::normal ? c.grain_radius_m / 3.0 : c.grain_radius_m) +
+               std::string("< ") + number_text(c.grain_radius_spread == SpreadKind::normal ? c.grain_radius_m / 3.0 : c.grain_radius_m) +
                    " so that every kernel keeps a positive radius");
   }
   check.positive("crop.grain_youngs_modulus_pa", c.grain_youngs_modulus_pa);
@@ -389,7 +391,7 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   check.positive("settings.sample_interval_s", s.sample_interval_s);
   if (s.sample_interval_s > 0.0 && s.duration_s > 0.0 && s.duration_s / s.sample_interval_s > 1.0e6) {
     check.fail("settings.sample_interval_s", s.sample_interval_s,
-               "≥ settings.duration_s / 1e6 (" + number(s.duration_s / 1.0e6) + "): at most a million samples");
+               "≥ settings.duration_s / 1e6 (" + number_text(s.duration_s / 1.0e6) + "): at most a million samples");
   }
   for (std::size_t i = 0; i < s.snapshot_times_s.size(); ++i) {
     check.in_range("settings.snapshot_times_s[" + std::to_string(i) + "]", s.snapshot_times_s[i], 0.0, s.duration_s);
@@ -402,22 +404,22 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   const double fit = std::min(s.box_length_x_m, s.box_length_y_m);
   if (c.straw_length_m + 2.0 * c.straw_radius_m * 1.05 >= fit) {
     check.fail("crop.straw_length_m", c.straw_length_m,
-               "< the box's smaller side minus a straw diameter (" + number(fit - 2.1 * c.straw_radius_m) +
+               "< the box's smaller side minus a straw diameter (" + number_text(fit - 2.1 * c.straw_radius_m) +
                    " m): the straw does not fit in the box");
   }
   if (2.0 * max_grain_radius_m(c) * 1.15 + 2.0 * max_grain_radius_m(c) > fit) {
     check.fail("crop.grain_radius_m", c.grain_radius_m, "small enough that a kernel fits in the box");
   }
-  if (straw_count_for(config) < 1) {
+  if (body_count(config).straws < 1) {
     check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
-               "enough for at least one straw (" + number(straw_mass_kg(c) / footprint_m2(s)) + " kg/m²)");
+               "enough for at least one straw (" + number_text(straw_mass_kg(c) / footprint_m2(s)) + " kg/m²)");
   }
-  if (grain_count_for(config) < 1) {
+  if (body_count(config).kernels < 1) {
     check.fail("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2,
-               "enough for at least one kernel (" + number(c.grain_mass_kg / footprint_m2(s)) + " kg/m²)");
+               "enough for at least one kernel (" + number_text(c.grain_mass_kg / footprint_m2(s)) + " kg/m²)");
   }
   constexpr std::size_t max_bodies = 2'000'000;
-  const std::size_t bodies = straw_count_for(config) * static_cast<std::size_t>(c.straw_segments + 1) + grain_count_for(config);
+  const std::size_t bodies = body_count(config).bodies();
   if (bodies > max_bodies) {
     check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
                "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
@@ -426,7 +428,7 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   const double height_needed = 2.0 * fill_height_m(config);  // room above the fill for the grain and the throw
   if (s.box_height_m < height_needed) {
     check.fail("settings.box_height_m", s.box_height_m,
-               "≥ " + number(height_needed) + " m (twice the height of the loose straw fill)");
+               "≥ " + number_text(height_needed) + " m (twice the height of the loose straw fill)");
   }
 
   // The engine's own checks (moduli, time step) on a representative scene, renamed to our fields.
@@ -434,9 +436,27 @@ std::vector<ConfigError> validate(const ExperimentConfig& config) {
   const double critical = engine::critical_time_step_s(probe);
   const double largest = probe.integration.dt_safety_factor * critical;
   if (s.dt_s > largest) {
-    check.fail("settings.dt_s", s.dt_s, "≤ " + number(largest) + " s, the largest stable step for this crop set (0 = choose)");
+    check.fail("settings.dt_s", s.dt_s, "≤ " + number_text(largest) + " s, the largest stable step for this crop set (0 = choose)");
   }
   return errors;
+}
+
+}  // namespace
+
+Validation validate(ExperimentConfig config) {
+  auto errors = problems(config);
+  if (!errors.empty()) return Validation(std::move(errors));
+  return Validation(ValidExperiment(std::move(config)));
+}
+
+const ValidExperiment& Validation::value() const& {
+  if (!m_valid) throw engine::InvalidConfig(m_errors);
+  return *m_valid;
+}
+
+ValidExperiment Validation::value() && {
+  if (!m_valid) throw engine::InvalidConfig(std::move(m_errors));
+  return std::move(*m_valid);
 }
 
 std::vector<std::string> preset_names() { return {"default", "small"}; }
@@ -467,12 +487,12 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
   return std::nullopt;
 }
 
-engine::SimulationConfig initial_scene(const ExperimentConfig& config) {
-  if (auto errors = validate(config); !errors.empty()) throw engine::InvalidConfig(std::move(errors));
+engine::SimulationConfig initial_scene(const ValidExperiment& checked) {
+  const ExperimentConfig& config = checked;
   const auto& s = config.settings;
   std::mt19937_64 rng(s.seed);
   engine::SimulationConfig sim_config = base_simulation(config);
-  sim_config.straws = fill_straws(config, straw_count_for(config), rng);
+  sim_config.straws = fill_straws(config, body_count(config).straws, rng);
   // Time step: an integer number of steps per sample interval, no larger than the stable step
   // (a requested dt_s is rounded down to that, never up).
   engine::SimulationConfig probe = probe_simulation(config);
@@ -487,13 +507,14 @@ std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, do
                                               double box_velocity_m_per_s) {
   // Its own stream, so that the grain layer does not depend on how many draws the fill took.
   std::mt19937_64 rng(config.settings.seed ^ 0x9e3779b97f4a7c15ULL);
-  auto grains = grain_layer(config, grain_count_for(config), top_z_m, rng);
+  auto grains = grain_layer(config, body_count(config).kernels, top_z_m, rng);
   for (auto& g : grains) g.velocity = Vec3(0.0, 0.0, -box_velocity_m_per_s);
   return grains;
 }
 
-ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer, std::stop_token stop) {
-  engine::SimulationConfig sim_config = initial_scene(config);
+ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserver& observer, std::stop_token stop) {
+  const ExperimentConfig& config = checked;
+  engine::SimulationConfig sim_config = initial_scene(checked);
   const auto& s = config.settings;
   ExperimentResult result;
   result.straw_count = sim_config.straws.size();

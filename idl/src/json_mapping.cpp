@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/msg/json_mapping.hpp"
 
+#include "winnow/msg/idl_fields.hpp"  // generated from winnow.idl
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <span>
-#include <variant>
+#include <type_traits>
 
 namespace winnow::msg {
 
@@ -12,138 +14,119 @@ namespace {
 
 using nlohmann::json;
 
-// One @optional member of an IDL struct S, by kind. The tables below are the single list of
-// field names on the client side; the server maps the same JSON onto the C++ structs.
-template <class S>
-struct Field {
-  const char* name;
-  std::variant<double* S::*, std::int32_t* S::*, std::uint64_t* S::*, char* S::*,
-               dds_sequence_double* S::*>
-      member;
-};
-
-#define F(S, name) Field<S>{#name, &S::name}
-const std::array crop_fields{
-    F(CropProperties, straw_length_m), F(CropProperties, straw_radius_m),
-    F(CropProperties, straw_wall_m), F(CropProperties, straw_bending_modulus_pa),
-    F(CropProperties, straw_tensile_modulus_pa), F(CropProperties, straw_shear_modulus_pa),
-    F(CropProperties, straw_unit_mass_kg_per_m), F(CropProperties, straw_damping_ratio),
-    F(CropProperties, straw_segments), F(CropProperties, grain_radius_m),
-    F(CropProperties, grain_mass_kg), F(CropProperties, grain_radius_spread),
-    F(CropProperties, grain_radius_spread_m), F(CropProperties, grain_youngs_modulus_pa),
-    F(CropProperties, straw_youngs_modulus_pa), F(CropProperties, steel_youngs_modulus_pa),
-    F(CropProperties, grain_grain_friction), F(CropProperties, grain_straw_friction),
-    F(CropProperties, grain_steel_friction), F(CropProperties, straw_straw_friction),
-    F(CropProperties, straw_steel_friction), F(CropProperties, grain_grain_restitution),
-    F(CropProperties, grain_straw_restitution), F(CropProperties, grain_steel_restitution),
-    F(CropProperties, straw_straw_restitution), F(CropProperties, straw_steel_restitution),
-    F(CropProperties, grain_rolling_friction),
-};
-const std::array settings_fields{
-    F(ExperimentSettings, box_length_x_m), F(ExperimentSettings, box_length_y_m),
-    F(ExperimentSettings, box_height_m), F(ExperimentSettings, lateral),
-    F(ExperimentSettings, aperture_m), F(ExperimentSettings, bar_width_m),
-    F(ExperimentSettings, amplitude_m), F(ExperimentSettings, frequency_hz),
-    F(ExperimentSettings, straw_area_density_kg_per_m2),
-    F(ExperimentSettings, grain_area_density_kg_per_m2), F(ExperimentSettings, settle_s),
-    F(ExperimentSettings, agitation_s), F(ExperimentSettings, duration_s),
-    F(ExperimentSettings, stop_fraction), F(ExperimentSettings, sample_interval_s),
-    F(ExperimentSettings, snapshot_times_s), F(ExperimentSettings, normal_model),
-    F(ExperimentSettings, dt_s), F(ExperimentSettings, seed), F(ExperimentSettings, threads),
-};
-#undef F
-
-template <class S, std::size_t N>
-json fields_to_json(const S& s, const std::array<Field<S>, N>& fields) {
-  json out = json::object();
-  for (const auto& field : fields) {
-    std::visit(
-        [&](auto member) {
-          const auto* value = s.*member;
-          if (value == nullptr) return;
-          using V = std::remove_cvref_t<decltype(*value)>;
-          if constexpr (std::is_same_v<V, char>) {
-            out[field.name] = std::string(value);
-          } else if constexpr (std::is_same_v<V, dds_sequence_double>) {
-            out[field.name] = std::vector<double>(value->_buffer, value->_buffer + value->_length);
-          } else {
-            out[field.name] = *value;
-          }
-        },
-        field.member);
-  }
-  return out;
-}
-
 template <class T>
 T* alloc_one() {
   return static_cast<T*>(dds_alloc(sizeof(T)));
 }
 
-template <class S, std::size_t N>
-void fields_from_json(const json& object, S& s, const std::array<Field<S>, N>& fields,
-                      const std::string& prefix, std::vector<FieldProblem>& problems) {
+// The members present in the sample (visit_fields of idl_fields.hpp, generated from the IDL).
+template <class S>
+json fields_to_json(const S& s) {
+  json out = json::object();
+  visit_fields(s, [&](const char* name, auto* value) {
+    if (value == nullptr) return;
+    using V = std::remove_cvref_t<decltype(*value)>;
+    if constexpr (std::is_same_v<V, char>) {
+      out[name] = std::string(value);
+    } else if constexpr (std::is_same_v<V, dds_sequence_double>) {
+      out[name] = std::vector<double>(value->_buffer, value->_buffer + value->_length);
+    } else {
+      out[name] = *value;
+    }
+  });
+  return out;
+}
+
+// One JSON value into the member it names (allocated on first use), or a problem.
+struct FieldParser {
+  const json& value;
+  const std::string& name;
+  std::vector<FieldProblem>& problems;
+
+  void operator()(char*& member) const {
+    if (!value.is_string()) return problems.push_back({name, "expected a string"});
+    assign(member, value.get<std::string>());
+  }
+  void operator()(dds_sequence_double*& member) const {
+    if (!value.is_array()) return problems.push_back({name, "expected an array of numbers"});
+    for (const auto& x : value) {
+      if (!x.is_number()) return problems.push_back({name, "expected an array of numbers"});
+    }
+    if (member == nullptr) {
+      member = alloc_one<dds_sequence_double>();
+      *member = dds_sequence_double{};
+    }
+    auto& seq = *member;
+    if (seq._release) dds_free(seq._buffer);
+    seq._length = seq._maximum = static_cast<std::uint32_t>(value.size());
+    seq._buffer = static_cast<double*>(dds_alloc(sizeof(double) * std::max<std::size_t>(value.size(), 1)));
+    seq._release = true;
+    for (std::size_t i = 0; i < value.size(); ++i) seq._buffer[i] = value[i].get<double>();
+  }
+  void operator()(double*& member) const {
+    if (!value.is_number()) return problems.push_back({name, "expected a number"});
+    if (member == nullptr) member = alloc_one<double>();
+    *member = value.get<double>();
+  }
+  template <class V>
+    requires std::is_integral_v<V>
+  void operator()(V*& member) const {
+    // Integers: reject fractions and values out of the IDL type's range.
+    const bool integral = value.is_number_integer() ||
+                          (value.is_number_float() && std::floor(value.get<double>()) == value.get<double>());
+    if (!integral) return problems.push_back({name, "expected an integer"});
+    const double x = value.get<double>();
+    if (x < static_cast<double>(std::numeric_limits<V>::min()) || x > static_cast<double>(std::numeric_limits<V>::max())) {
+      return problems.push_back({name, "integer out of range"});
+    }
+    if (member == nullptr) member = alloc_one<V>();
+    *member = value.is_number_unsigned() ? static_cast<V>(value.get<std::uint64_t>()) : static_cast<V>(value.get<std::int64_t>());
+  }
+};
+
+template <class S>
+void fields_from_json(const json& object, S& s, const std::string& prefix, std::vector<FieldProblem>& problems) {
   if (!object.is_object()) {
     problems.push_back({prefix, "expected an object"});
     return;
   }
   for (const auto& [key, value] : object.items()) {
     const std::string name = prefix + "." + key;
-    const Field<S>* found = nullptr;
-    for (const auto& field : fields) {
-      if (key == field.name) found = &field;
-    }
-    if (found == nullptr) {
-      problems.push_back({name, "unknown field"});
-      continue;
-    }
-    std::visit(
-        [&](auto member) {
-          using P = std::remove_cvref_t<decltype(s.*member)>;
-          using V = std::remove_pointer_t<P>;
-          if constexpr (std::is_same_v<V, char>) {
-            if (!value.is_string()) return problems.push_back({name, "expected a string"});
-            assign(s.*member, value.template get<std::string>());
-          } else if constexpr (std::is_same_v<V, dds_sequence_double>) {
-            if (!value.is_array()) return problems.push_back({name, "expected an array of numbers"});
-            for (const auto& x : value) {
-              if (!x.is_number()) return problems.push_back({name, "expected an array of numbers"});
-            }
-            if (s.*member == nullptr) {
-              s.*member = alloc_one<dds_sequence_double>();
-              *(s.*member) = dds_sequence_double{};
-            }
-            auto& seq = *(s.*member);
-            if (seq._release) dds_free(seq._buffer);
-            seq._length = seq._maximum = static_cast<std::uint32_t>(value.size());
-            seq._buffer = static_cast<double*>(dds_alloc(sizeof(double) * std::max<std::size_t>(value.size(), 1)));
-            seq._release = true;
-            for (std::size_t i = 0; i < value.size(); ++i) seq._buffer[i] = value[i].template get<double>();
-          } else if constexpr (std::is_same_v<V, double>) {
-            if (!value.is_number()) return problems.push_back({name, "expected a number"});
-            if (s.*member == nullptr) s.*member = alloc_one<double>();
-            *(s.*member) = value.template get<double>();
-          } else {
-            // Integers: reject fractions and values out of the IDL type's range.
-            const bool integral = value.is_number_integer() ||
-                                  (value.is_number_float() && std::floor(value.template get<double>()) == value.template get<double>());
-            if (!integral) return problems.push_back({name, "expected an integer"});
-            const double x = value.template get<double>();
-            if (x < static_cast<double>(std::numeric_limits<V>::min()) ||
-                x > static_cast<double>(std::numeric_limits<V>::max())) {
-              return problems.push_back({name, "integer out of range"});
-            }
-            if (s.*member == nullptr) s.*member = alloc_one<V>();
-            *(s.*member) = value.is_number_unsigned() ? static_cast<V>(value.template get<std::uint64_t>())
-                                                      : static_cast<V>(value.template get<std::int64_t>());
-          }
-        },
-        found->member);
+    bool found = false;
+    visit_fields(s, [&](const char* field, auto*& member) {
+      if (key != field) return;
+      found = true;
+      FieldParser{value, name, problems}(member);
+    });
+    if (!found) problems.push_back({name, "unknown field"});
   }
+}
+
+template <class S>
+std::vector<std::string> field_names() {
+  S sample{};
+  std::vector<std::string> names;
+  visit_fields(sample, [&](const char* name, auto*) { names.emplace_back(name); });
+  return names;
 }
 
 json optional_number(double x) {
   return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+// One model's fit: the keys of winnow-run's "weibull" and "logistic" objects.
+json model_fit_json(const CurveFitResult& fit) {
+  return json{{"a", fit.a},
+              {"b", fit.b},
+              {"a_stderr", fit.a_stderr},
+              {"b_stderr", fit.b_stderr},
+              {"r2", fit.r2},
+              {"rmse", fit.rmse},
+              {"t50_fit_s", optional_number(fit.t50_fit_s)},
+              {"t80_fit_s", optional_number(fit.t80_fit_s)},
+              {"t90_fit_s", optional_number(fit.t90_fit_s)},
+              {"converged", fit.converged},
+              {"message", std::string(text(fit.message))}};
 }
 
 std::vector<double> to_vector(const dds_sequence_double& s) {
@@ -152,8 +135,11 @@ std::vector<double> to_vector(const dds_sequence_double& s) {
 
 }  // namespace
 
-json to_json(const CropProperties& crop) { return fields_to_json(crop, crop_fields); }
-json to_json(const ExperimentSettings& settings) { return fields_to_json(settings, settings_fields); }
+json to_json(const CropProperties& crop) { return fields_to_json(crop); }
+json to_json(const ExperimentSettings& settings) { return fields_to_json(settings); }
+
+std::vector<std::string> crop_field_names() { return field_names<CropProperties>(); }
+std::vector<std::string> settings_field_names() { return field_names<ExperimentSettings>(); }
 
 json to_json(const JobRequest& request) {
   json out{{"job_id", std::string(text(request.job_id))},
@@ -168,11 +154,11 @@ json to_json(const JobRequest& request) {
 
 void from_json(const json& object, CropProperties& crop, const std::string& prefix,
                std::vector<FieldProblem>& problems) {
-  fields_from_json(object, crop, crop_fields, prefix, problems);
+  fields_from_json(object, crop, prefix, problems);
 }
 void from_json(const json& object, ExperimentSettings& settings, const std::string& prefix,
                std::vector<FieldProblem>& problems) {
-  fields_from_json(object, settings, settings_fields, prefix, problems);
+  fields_from_json(object, settings, prefix, problems);
 }
 
 void from_json(const json& document, JobRequest& request, std::vector<FieldProblem>& problems) {
@@ -208,26 +194,23 @@ void from_json(const json& document, JobRequest& request, std::vector<FieldProbl
 }
 
 json to_json(const JobResult& result, bool with_curve) {
-  const auto& fit = result.fit;
+  json fit = model_fit_json(result.fit);
+  fit["model"] = std::string(text(result.fit.model));
+  fit["t80_raw_s"] = optional_number(result.fit.t80_raw_s);
+  if (!text(result.logistic_fit.model).empty()) {
+    // A server that reports the whole curve summary, laid out as winnow-run writes it: the raw
+    // crossing times and one object per model, beside the Weibull fields above.
+    fit["t50_raw_s"] = optional_number(result.fit.t50_raw_s);
+    fit["t90_raw_s"] = optional_number(result.fit.t90_raw_s);
+    fit["weibull"] = model_fit_json(result.fit);
+    fit["logistic"] = model_fit_json(result.logistic_fit);
+  }
   json out{{"job_id", std::string(text(result.job_id))},
            {"state", std::string(to_string(result.state))},
            {"reason", std::string(text(result.reason))},
            {"server_id", std::string(text(result.server_id))},
            {"archive_path", std::string(text(result.archive_path))},
-           {"fit",
-            {{"model", std::string(text(fit.model))},
-             {"a", fit.a},
-             {"b", fit.b},
-             {"a_stderr", fit.a_stderr},
-             {"b_stderr", fit.b_stderr},
-             {"r2", fit.r2},
-             {"rmse", fit.rmse},
-             {"t50_fit_s", optional_number(fit.t50_fit_s)},
-             {"t80_fit_s", optional_number(fit.t80_fit_s)},
-             {"t90_fit_s", optional_number(fit.t90_fit_s)},
-             {"t80_raw_s", optional_number(fit.t80_raw_s)},
-             {"converged", fit.converged},
-             {"message", std::string(text(fit.message))}}},
+           {"fit", std::move(fit)},
            {"released_grain_mass_kg", result.released_grain_mass_kg},
            {"straw_mass_kg", result.straw_mass_kg},
            {"grain_count", result.grain_count},

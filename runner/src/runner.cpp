@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/runner/runner.hpp"
 
-#include "winnow/analysis/curve_fit.hpp"
+#include "winnow/analysis/curve_summary.hpp"
 #include "winnow/config/experiment_json.hpp"
-#include "winnow/engine/simulation.hpp"
+#include "winnow/engine/straw.hpp"
 #include "winnow/experiment/bending_test.hpp"
 #include "winnow/experiment/experiment.hpp"
 
@@ -12,27 +12,18 @@
 
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <sstream>
+#include <utility>
 
 namespace winnow::runner {
 namespace {
 
 using nlohmann::json;
-
-const char* phase_name(experiment::Phase p) {
-  switch (p) {
-    case experiment::Phase::filling: return "filling";
-    case experiment::Phase::settling: return "settling";
-    case experiment::Phase::agitating: return "agitating";
-    case experiment::Phase::separating: return "separating";
-    case experiment::Phase::done: return "done";
-  }
-  return "?";
-}
 
 // Progress on stderr, at most a few times a second.
 class ConsoleProgress final : public experiment::ExperimentObserver {
@@ -43,7 +34,7 @@ class ConsoleProgress final : public experiment::ExperimentObserver {
     const auto now = std::chrono::steady_clock::now();
     if (p.phase != experiment::Phase::done && now - m_last < std::chrono::milliseconds(250)) return;
     m_last = now;
-    std::fprintf(stderr, "\r%-10s %5.1f %%  t = %7.3f s  S = %5.3f  steps = %llu", phase_name(p.phase),
+    std::fprintf(stderr, "\r%-10s %5.1f %%  t = %7.3f s  S = %5.3f  steps = %llu", experiment::to_string(p.phase),
                  100.0 * p.fraction_done, p.simulated_s, p.separated_fraction,
                  static_cast<unsigned long long>(p.steps));
     if (p.phase == experiment::Phase::done) std::fprintf(stderr, "\n");
@@ -55,38 +46,39 @@ class ConsoleProgress final : public experiment::ExperimentObserver {
   std::chrono::steady_clock::time_point m_last{};
 };
 
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+// The curve summary (analysis::summarize_curve, as winnowd reports it): raw crossing times, and
+// each model's fit when the curve can be fitted.
 json fit_json(const experiment::ExperimentResult& result) {
   std::vector<double> t, s;
   for (const auto& p : result.curve) {
     t.push_back(p.t_s);
     s.push_back(p.fraction);
   }
+  const analysis::CurveSummary summary = analysis::summarize_curve(t, s);
   json out = json::object();
-  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
-  out["t50_raw_s"] = opt(analysis::crossing_time(t, s, 0.5));
-  out["t80_raw_s"] = opt(analysis::crossing_time(t, s, 0.8));
-  out["t90_raw_s"] = opt(analysis::crossing_time(t, s, 0.9));
-  if (t.size() < 3) return out;
-  for (auto model : {analysis::CurveModel::weibull, analysis::CurveModel::logistic}) {
-    const auto fit = analysis::fit_curve(t, s, model);
-    out[model == analysis::CurveModel::weibull ? "weibull" : "logistic"] = {
-        {"a", fit.a}, {"b", fit.b}, {"a_stderr", fit.a_stderr}, {"b_stderr", fit.b_stderr},
-        {"r2", fit.r2}, {"rmse", fit.rmse}, {"t50_fit_s", opt(fit.t50_fit_s)},
-        {"t80_fit_s", opt(fit.t80_fit_s)}, {"t90_fit_s", opt(fit.t90_fit_s)},
-        {"converged", fit.converged}, {"message", fit.message}};
+  out["t50_raw_s"] = optional_number(summary.t50_raw_s);
+  out["t80_raw_s"] = optional_number(summary.t80_raw_s);
+  out["t90_raw_s"] = optional_number(summary.t90_raw_s);
+  for (const auto& [name, fit] : {std::pair{"weibull", &summary.weibull}, std::pair{"logistic", &summary.logistic}}) {
+    if (!*fit) continue;
+    const analysis::CurveFit& f = **fit;
+    out[name] = {{"a", f.a}, {"b", f.b}, {"a_stderr", f.a_stderr}, {"b_stderr", f.b_stderr},
+                 {"r2", f.r2}, {"rmse", f.rmse}, {"t50_fit_s", optional_number(f.t50_fit_s)},
+                 {"t80_fit_s", optional_number(f.t80_fit_s)}, {"t90_fit_s", optional_number(f.t90_fit_s)},
+                 {"converged", f.converged}, {"message", f.message}};
   }
   return out;
 }
 
 // The virtual three-point bending test of the crop set's straw (calibration, DESIGN §2.1).
-int bending_test(const experiment::ExperimentConfig& config, int segments, double span_m, double load_n) {
-  const auto& crop = config.crop;
+int bending_test(const experiment::CropParameters& crop, int segments, double span_m, double load_n) {
   const auto properties = experiment::straw_properties(crop);
   if (span_m <= 0.0) span_m = 0.8 * crop.straw_length_m;
   if (load_n <= 0.0) {
     // A load that bends the straw by about 1 % of the span: small deflection, linear theory holds.
-    const double r_in = crop.straw_radius_m - crop.straw_wall_m;
-    const double i_b = std::numbers::pi / 4.0 * (std::pow(crop.straw_radius_m, 4) - std::pow(r_in, 4));
+    const double i_b = engine::straw_second_moment_m4(properties);
     load_n = 48.0 * crop.straw_bending_modulus_pa * i_b * (0.01 * span_m) / std::pow(span_m, 3);
   }
   try {
@@ -151,7 +143,7 @@ int run(const std::vector<std::string>& args) {
     return 2;
   }
 
-  experiment::ExperimentConfig config;
+  std::optional<experiment::ValidExperiment> checked;
   try {
     std::ifstream in(scenario_path);
     if (!in) {
@@ -160,7 +152,7 @@ int run(const std::vector<std::string>& args) {
     }
     json document = json::parse(in);
     if (threads > 0) document["settings"]["threads"] = threads;
-    config = config::experiment_from_json(document);
+    checked = config::experiment_from_json(document);
   } catch (const json::parse_error& e) {
     std::cerr << "winnow-run: " << scenario_path << " is not valid JSON: " << e.what() << "\n";
     return 2;
@@ -170,13 +162,14 @@ int run(const std::vector<std::string>& args) {
     return 2;
   }
 
-  if (bend) return bending_test(config, bend_segments, bend_span_m, bend_load_n);
+  const experiment::ExperimentConfig& config = *checked;
+  if (bend) return bending_test(config.crop, bend_segments, bend_span_m, bend_load_n);
 
   ConsoleProgress progress(quiet);
   const auto start = std::chrono::steady_clock::now();
   experiment::ExperimentResult result;
   try {
-    result = experiment::run_experiment(config, progress);
+    result = experiment::run_experiment(*checked, progress);
   } catch (const std::exception& e) {
     std::cerr << "\nwinnow-run: the run failed: " << e.what() << "\n";
     return 1;
@@ -188,7 +181,6 @@ int run(const std::vector<std::string>& args) {
   for (const auto& p : result.straw_passed) {
     lines << json{{"type", "straw_passed"}, {"t_s", p.t_s}, {"mass_kg", p.mass_kg}}.dump() << "\n";
   }
-  const std::size_t bodies = result.straw_count * static_cast<std::size_t>(config.crop.straw_segments + 1) + result.grain_count;
   json summary = {{"type", "result"},
                   {"grain_count", result.grain_count},
                   {"straw_count", result.straw_count},
@@ -200,7 +192,7 @@ int run(const std::vector<std::string>& args) {
                   {"threads", config.settings.threads},
                   {"wall_s", wall_s},
                   {"steps_per_s", static_cast<double>(result.steps) / wall_s},
-                  {"bodies_at_release", bodies},
+                  {"bodies_at_release", experiment::body_count(config).bodies()},
                   {"fit", fit_json(result)}};
   lines << summary.dump() << "\n";
 

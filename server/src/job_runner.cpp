@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/server/job_runner.hpp"
 
-#include "winnow/analysis/curve_fit.hpp"
+#include "winnow/analysis/curve_summary.hpp"
 
 #include <cmath>
 #include <limits>
@@ -11,17 +11,6 @@ namespace winnow::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-const char* phase_name(experiment::Phase phase) {
-  switch (phase) {
-    case experiment::Phase::filling: return "filling";
-    case experiment::Phase::settling: return "settling";
-    case experiment::Phase::agitating: return "agitating";
-    case experiment::Phase::separating: return "separating";
-    case experiment::Phase::done: return "done";
-  }
-  return "unknown";
-}
 
 // Collects the engine's callbacks and forwards them to the sink at most once per interval.
 class RateLimitedObserver final : public experiment::ExperimentObserver {
@@ -57,7 +46,7 @@ class RateLimitedObserver final : public experiment::ExperimentObserver {
     m_last_report = Clock::now();
     const double wall = std::chrono::duration<double>(m_last_report - m_start).count();
     ProgressReport report;
-    report.phase = phase_name(m_last.phase);
+    report.phase = experiment::to_string(m_last.phase);
     report.progress = m_last.fraction_done;
     report.simulated_s = m_last.simulated_s;
     report.separated_fraction = m_last.separated_fraction;
@@ -87,40 +76,50 @@ class RateLimitedObserver final : public experiment::ExperimentObserver {
 
 double or_nan(const std::optional<double>& x) { return x ? *x : std::numeric_limits<double>::quiet_NaN(); }
 
+// One model's fit as the archive keeps it; no fit (the curve could not be fitted) is all NaN.
+void set_model_fit(archive::ModelFitRecord& record, const std::optional<analysis::CurveFit>& fit,
+                   const std::string& why_none) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const analysis::CurveFit f = fit.value_or(analysis::CurveFit{});
+  record.a = fit ? f.a : nan;
+  record.b = fit ? f.b : nan;
+  record.a_stderr = fit ? f.a_stderr : nan;
+  record.b_stderr = fit ? f.b_stderr : nan;
+  record.r2 = fit ? f.r2 : nan;
+  record.rmse = fit ? f.rmse : nan;
+  record.t50_fit_s = or_nan(f.t50_fit_s);
+  record.t80_fit_s = or_nan(f.t80_fit_s);
+  record.t90_fit_s = or_nan(f.t90_fit_s);
+  record.converged = fit && f.converged;
+  record.message = fit ? f.message : why_none;
+}
+
 }  // namespace
 
 archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<double>& fraction) {
+  // The whole curve, as winnow-run summarises it (fit_curve handles t = 0: S = 0, zero derivatives).
+  const analysis::CurveSummary summary = analysis::summarize_curve(t_s, fraction);
   archive::FitRecord fit;
-  fit.model = "weibull";
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  fit.a = fit.b = fit.a_stderr = fit.b_stderr = fit.r2 = fit.rmse = nan;
-  fit.t50_fit_s = fit.t80_fit_s = fit.t90_fit_s = fit.t80_raw_s = nan;
-  try {
-    fit.t80_raw_s = or_nan(analysis::crossing_time(t_s, fraction, 0.8));
-    // The whole curve, as winnow-run fits it: fit_curve handles t = 0 (S = 0, zero derivatives).
-    const analysis::CurveFit f = analysis::fit_curve(t_s, fraction, analysis::CurveModel::weibull);
-    fit.a = f.a;
-    fit.b = f.b;
-    fit.a_stderr = f.a_stderr;
-    fit.b_stderr = f.b_stderr;
-    fit.r2 = f.r2;
-    fit.rmse = f.rmse;
-    fit.t50_fit_s = or_nan(f.t50_fit_s);
-    fit.t80_fit_s = or_nan(f.t80_fit_s);
-    fit.t90_fit_s = or_nan(f.t90_fit_s);
-    fit.converged = f.converged;
-  } catch (const std::exception&) {
-    fit.converged = false;  // too few points or non-finite values: the record says so by NaN
-  }
+  set_model_fit(fit, summary.weibull, summary.message);
+  set_model_fit(fit.logistic, summary.logistic, summary.message);
+  fit.t50_raw_s = or_nan(summary.t50_raw_s);
+  fit.t80_raw_s = or_nan(summary.t80_raw_s);
+  fit.t90_raw_s = or_nan(summary.t90_raw_s);
   return fit;
 }
 
 RunOutcome run_job(const experiment::ExperimentConfig& config, JobSink& sink, std::stop_token stop,
                    std::chrono::duration<double> report_interval) {
+  return run_job(experiment::validate(config).value(), sink, stop, report_interval);
+}
+
+RunOutcome run_job(const experiment::ValidExperiment& checked, JobSink& sink, std::stop_token stop,
+                   std::chrono::duration<double> report_interval) {
+  const experiment::ExperimentConfig& config = checked;
   RunOutcome outcome;
   auto& record = outcome.record;
   RateLimitedObserver observer(sink, report_interval, record);
-  const experiment::ExperimentResult result = experiment::run_experiment(config, observer, stop);
+  const experiment::ExperimentResult result = experiment::run_experiment(checked, observer, stop);
   // The result's curve is authoritative (the increments are the same points).
   record.t_s.clear();
   record.fraction.clear();

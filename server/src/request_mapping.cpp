@@ -3,8 +3,9 @@
 
 #include "winnow/config/experiment_json.hpp"
 
-#include <cmath>
-#include <sstream>
+#include <algorithm>
+#include <string>
+#include <utility>
 
 namespace winnow::server {
 
@@ -20,12 +21,6 @@ std::string preset_list() {
 
 void add(std::vector<std::string>& errors, const std::vector<engine::ConfigError>& found) {
   for (const auto& e : found) errors.push_back(e.message());
-}
-
-std::string number(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
 }
 
 }  // namespace
@@ -80,33 +75,26 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
   if (!out.errors.empty()) return out;
 
   out.config.settings.threads = job_threads(request, limits);
-  add(out.errors, experiment::validate(out.config));
+  experiment::Validation validation = experiment::validate(out.config);
+  add(out.errors, validation.errors());
   if (!out.errors.empty()) return out;
 
   // The server's limits: a valid but absurd job must not occupy a worker for days or eat memory.
+  using experiment::number_text;
   const auto& s = out.config.settings;
-  const auto& c = out.config.crop;
   const double simulated = s.settle_s + s.agitation_s + s.duration_s;
   if (simulated > limits.max_simulated_s) {
-    out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number(simulated) +
-                         " s exceeds this server's max_simulated_s = " + number(limits.max_simulated_s) + " s");
+    out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number_text(simulated) +
+                         " s exceeds this server's max_simulated_s = " + number_text(limits.max_simulated_s) + " s");
   }
-  const double area = s.box_length_x_m * s.box_length_y_m;
-  const double grains = s.grain_area_density_kg_per_m2 * area / c.grain_mass_kg;
-  const double straws = s.straw_area_density_kg_per_m2 * area / (c.straw_unit_mass_kg_per_m * c.straw_length_m);
-  const double bodies = grains + straws * (c.straw_segments + 1);
-  if (!std::isfinite(bodies) || bodies > limits.max_bodies) {
-    out.errors.push_back("settings.box_length_x_m: about " + number(std::round(grains)) + " grains and " +
-                         number(std::round(straws)) + " straws exceed this server's max_bodies = " +
-                         number(limits.max_bodies) + " (smaller box or lower area densities)");
-  }
-  for (double t : s.snapshot_times_s) {
-    if (t < 0 || t > s.duration_s) {
-      out.errors.push_back("settings.snapshot_times_s: " + number(t) + " is outside [0, duration_s]");
-      break;
-    }
+  const experiment::BodyCount count = experiment::body_count(out.config);
+  if (static_cast<double>(count.bodies()) > limits.max_bodies) {
+    out.errors.push_back("settings.box_length_x_m: " + std::to_string(count.kernels) + " grains and " +
+                         std::to_string(count.straws) + " straws exceed this server's max_bodies = " +
+                         number_text(limits.max_bodies) + " (smaller box or lower area densities)");
   }
   if (s.snapshot_times_s.size() > 1000) out.errors.push_back("settings.snapshot_times_s: at most 1000 snapshots");
+  if (out.errors.empty()) out.experiment = std::move(validation).value();
   return out;
 }
 

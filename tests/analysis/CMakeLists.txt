@@ -2,6 +2,7 @@
 # Unit tests of winnow::analysis: curve fits, designs, regression, comparison with a measured curve.
 add_executable(winnow_analysis_tests
   curve_fit_test.cpp
+  curve_summary_test.cpp
   design_test.cpp
   regression_test.cpp
   comparison_test.cpp

@@ -47,7 +47,7 @@ class Recorder final : public ExperimentObserver {
 
 ExperimentResult run(const ExperimentConfig& config) {
   Recorder recorder;
-  return run_experiment(config, recorder);
+  return run_experiment(validate(config).value(), recorder);
 }
 
 // The small preset, run once and shared by the shape tests (it is the expensive part).
@@ -56,7 +56,7 @@ const ExperimentResult& small_result() {
     auto config = *preset("small");
     config.settings.snapshot_times_s = {0.0, 1.0};
     Recorder recorder;
-    auto r = run_experiment(config, recorder);
+    auto r = run_experiment(validate(config).value(), recorder);
     EXPECT_EQ(recorder.samples.size(), r.curve.size());
     EXPECT_EQ(recorder.snapshots.size(), 2u);
     return r;
@@ -186,17 +186,20 @@ TEST(Experiment, CancelStopsTheRunAndSaysSo) {
    private:
     std::stop_source& m_source;
   } observer(source);
-  const auto r = run_experiment(config, observer, source.get_token());
+  const auto r = run_experiment(validate(config).value(), observer, source.get_token());
   EXPECT_TRUE(r.cancelled);
   EXPECT_LT(static_cast<double>(r.steps) * r.dt_s, 0.2);
 }
 
+// run_experiment takes only a ValidExperiment, which validate() makes only from a valid config.
 TEST(Experiment, InvalidConfigIsRejectedBeforeRunning) {
   auto config = *preset("small");
   config.crop.straw_wall_m = 0.01;
-  Recorder recorder;
-  EXPECT_THROW((void)run_experiment(config, recorder), engine::InvalidConfig);
-  EXPECT_EQ(recorder.progress_calls, 0);
+  const Validation validation = validate(config);
+  EXPECT_FALSE(validation.ok());
+  ASSERT_FALSE(validation.errors().empty());
+  EXPECT_EQ(validation.errors().front().field, "crop.straw_wall_m");
+  EXPECT_THROW((void)validation.value(), engine::InvalidConfig);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 //                         accepted/started/finished (ISO 8601 UTC), wall_s, steps, dt_s, …
 //     curve               (n × 2) float64: t [s], S [-]     chunked, shuffle + deflate
 //     fit                 group, attributes: model, a, b, a_stderr, b_stderr, r2, rmse,
-//                         t50_fit, t80_fit, t90_fit, t80_raw (NaN = not defined), converged
+//                         t50_fit, t80_fit, t90_fit, converged, message (the Weibull fit), and
+//                         t50_raw, t80_raw, t90_raw (NaN = not defined)
+//       logistic          group, the same attributes of the logistic fit (no t*_raw)
 //     straw_passed        (m × 2) float64: t [s], mass [kg]
 //     snapshots/{k}/      attribute time_s, box_z_m; sphere_positions (n × 3) [m],
 //                         sphere_radii (n) [m], straw_nodes (p × 3) [m], straw_offsets (straws + 1)
@@ -23,11 +25,25 @@
 
 namespace winnow::archive {
 
-struct FitRecord {
-  std::string model = "weibull";
+/// One model's fit of the curve (analysis::CurveFit as plain numbers).
+struct ModelFitRecord {
+  std::string model;
   double a = 0.0, b = 0.0, a_stderr = 0.0, b_stderr = 0.0, r2 = 0.0, rmse = 0.0;
-  double t50_fit_s = 0.0, t80_fit_s = 0.0, t90_fit_s = 0.0, t80_raw_s = 0.0;  ///< NaN = not defined
+  double t50_fit_s = 0.0, t80_fit_s = 0.0, t90_fit_s = 0.0;  ///< NaN = not defined
   bool converged = false;
+  std::string message;  ///< why there is no converged fit, or empty
+};
+
+/// The curve's summary (analysis::CurveSummary, as winnow-run reports it too): the Weibull fit in
+/// the inherited fields (the names clients and tests read), the raw crossing times and the
+/// logistic fit. An archive written before the logistic was kept reads back with NaN there.
+struct FitRecord : ModelFitRecord {
+  FitRecord() {
+    model = "weibull";
+    logistic.model = "logistic";
+  }
+  double t50_raw_s = 0.0, t80_raw_s = 0.0, t90_raw_s = 0.0;  ///< NaN = never reached
+  ModelFitRecord logistic;
 };
 
 struct SnapshotRecord {

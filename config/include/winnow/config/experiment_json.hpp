@@ -29,8 +29,9 @@ class ConfigErrors : public std::runtime_error {
   std::vector<engine::ConfigError> m_errors;
 };
 
-/// Parses and validates an experiment. Throws ConfigErrors listing every problem.
-[[nodiscard]] experiment::ExperimentConfig experiment_from_json(const nlohmann::json& document);
+/// Parses and validates an experiment (experiment::validate()). Throws ConfigErrors listing every
+/// problem.
+[[nodiscard]] experiment::ValidExperiment experiment_from_json(const nlohmann::json& document);
 
 /// Parses only the crop set (an object of CropParameters fields, optionally with "preset"),
 /// without range checks. `prefix` names the fields in errors (e.g. "crop").

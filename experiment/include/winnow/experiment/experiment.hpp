@@ -9,11 +9,13 @@
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <stop_token>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace winnow::experiment {
@@ -77,9 +79,60 @@ struct ExperimentConfig {
   ExperimentSettings settings{};
 };
 
-/// Every problem with the crop set and the settings, each naming its field (prefix "crop." or
-/// "settings."), including "straw does not fit in the box".
-[[nodiscard]] std::vector<ConfigError> validate(const ExperimentConfig& config);
+class Validation;
+
+/// An ExperimentConfig that validate() accepted. Only validate() makes one and nothing changes it
+/// afterwards, so run_experiment and initial_scene take it without checking again (the engine
+/// still checks its own SimulationConfig at its boundary). It reads as the plain value it holds.
+class ValidExperiment {
+ public:
+  [[nodiscard]] const ExperimentConfig& config() const { return m_config; }
+  [[nodiscard]] const CropParameters& crop() const { return m_config.crop; }
+  [[nodiscard]] const ExperimentSettings& settings() const { return m_config.settings; }
+  operator const ExperimentConfig&() const { return m_config; }  // implicit: it is one, read-only
+
+ private:
+  friend Validation validate(ExperimentConfig config);
+  explicit ValidExperiment(ExperimentConfig config) : m_config(std::move(config)) {}
+  ExperimentConfig m_config;
+};
+
+/// What validate() returns: the checked config, or every problem found (never both).
+class Validation {
+ public:
+  [[nodiscard]] bool ok() const { return m_valid.has_value(); }
+  /// Every problem, each naming its field (prefix "crop." or "settings."); empty when ok().
+  [[nodiscard]] const std::vector<ConfigError>& errors() const { return m_errors; }
+  /// The checked config. Throws engine::InvalidConfig listing errors() when not ok().
+  [[nodiscard]] const ValidExperiment& value() const&;
+  [[nodiscard]] ValidExperiment value() &&;
+
+ private:
+  friend Validation validate(ExperimentConfig config);
+  explicit Validation(ValidExperiment valid) : m_valid(std::move(valid)) {}
+  explicit Validation(std::vector<ConfigError> errors) : m_errors(std::move(errors)) {}
+  std::optional<ValidExperiment> m_valid;
+  std::vector<ConfigError> m_errors;
+};
+
+/// Checks the crop set and the settings once: every problem, each naming its field, value and
+/// allowed range, including "straw does not fit in the box" and the engine's time-step limit.
+[[nodiscard]] Validation validate(ExperimentConfig config);
+
+/// The bodies an experiment makes (DESIGN §2.3), over the box footprint A = box_length_x_m ·
+/// box_length_y_m: straws = round(straw_area_density · A / (L · ML)), kernels =
+/// round(grain_area_density · A / GW); each straw is segments + 1 nodes.
+struct BodyCount {
+  std::size_t straws = 0;
+  std::size_t kernels = 0;
+  std::size_t nodes_per_straw = 0;
+  [[nodiscard]] std::size_t bodies() const { return straws * nodes_per_straw + kernels; }
+};
+/// For a config that passed the first checks of validate() (positive sizes and densities).
+[[nodiscard]] BodyCount body_count(const ExperimentConfig& config);
+
+/// A number as the errors of validate() write it (printf "%.6g", as the engine writes its own).
+[[nodiscard]] std::string number_text(double value);
 
 /// The shipped examples: "default" (DESIGN §2.3) and "small" (seconds to a minute on one core).
 [[nodiscard]] std::optional<ExperimentConfig> preset(std::string_view name);
@@ -96,6 +149,18 @@ struct StrawPass {
 };
 
 enum class Phase : std::uint8_t { filling, settling, agitating, separating, done };
+
+/// The phase's name at the edges (JobStatus.phase, winnow-run's progress line).
+[[nodiscard]] constexpr const char* to_string(Phase phase) {
+  switch (phase) {
+    case Phase::filling: return "filling";
+    case Phase::settling: return "settling";
+    case Phase::agitating: return "agitating";
+    case Phase::separating: return "separating";
+    case Phase::done: return "done";
+  }
+  return "unknown";
+}
 
 struct Progress {
   Phase phase = Phase::filling;
@@ -133,7 +198,7 @@ struct ExperimentResult {
 
 /// The experiment's scene before settling: the box (still), the materials and the straw fill laid
 /// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.
-[[nodiscard]] engine::SimulationConfig initial_scene(const ExperimentConfig& config);
+[[nodiscard]] engine::SimulationConfig initial_scene(const ValidExperiment& checked);
 
 /// The grain layer that run_experiment releases: kernels on a jittered lattice whose lowest layer
 /// sits just above `top_z_m` (box frame, the highest straw point), at rest in the world frame, so
@@ -141,9 +206,9 @@ struct ExperimentResult {
 [[nodiscard]] std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m,
                                                             double box_velocity_m_per_s = 0.0);
 
-/// Runs the whole experiment. Throws engine::InvalidConfig when validate() finds problems.
-/// Returns early with cancelled = true when stop is requested.
-ExperimentResult run_experiment(const ExperimentConfig& config, ExperimentObserver& observer,
+/// Runs the whole experiment (checked by validate(); `validate(config).value()` throws
+/// engine::InvalidConfig when it is not). Returns early with cancelled = true when stop is requested.
+ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserver& observer,
                                 std::stop_token stop = {});
 
 }  // namespace winnow::experiment

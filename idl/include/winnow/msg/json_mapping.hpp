@@ -33,6 +33,10 @@ void from_json(const nlohmann::json& object, CropProperties& crop, const std::st
                std::vector<FieldProblem>& problems);
 void from_json(const nlohmann::json& object, ExperimentSettings& settings, const std::string& prefix,
                std::vector<FieldProblem>& problems);
+/// The members of CropProperties and ExperimentSettings in winnow.idl's order: the JSON names.
+[[nodiscard]] std::vector<std::string> crop_field_names();
+[[nodiscard]] std::vector<std::string> settings_field_names();
+
 /// A job file: an experiment file plus the optional "job_id", "crop_set_id", "priority", "owner".
 void from_json(const nlohmann::json& document, JobRequest& request, std::vector<FieldProblem>& problems);
 

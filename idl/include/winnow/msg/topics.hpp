@@ -45,6 +45,7 @@ using ServerInfo = winnow_msg_ServerInfo;
 using JobClaim = winnow_msg_JobClaim;
 using CropProperties = winnow_msg_CropProperties;
 using ExperimentSettings = winnow_msg_ExperimentSettings;
+using CurveFitResult = winnow_msg_CurveFitResult;
 using JobState = winnow_msg_JobState;
 
 /// Depth of the SeparationSample history per job (batches a late reader can still catch).

@@ -3,7 +3,7 @@
 // Runs one experiment on the calling thread and turns what the engine reports into plain values:
 // progress reports and curve increments at a bounded rate (at most one of each per
 // report_interval of wall time, plus the last), and at the end an archive::JobRecord with the
-// curve, the fit (analysis::fit_curve) and the snapshots. Knows the engine, not DDS.
+// curve, its summary (analysis::summarize_curve) and the snapshots. Knows the engine, not DDS.
 
 #include "winnow/archive/archive.hpp"
 #include "winnow/experiment/experiment.hpp"
@@ -39,11 +39,18 @@ struct RunOutcome {
   archive::JobRecord record;  ///< curve, fit, straw passes, snapshots, counts, wall time
 };
 
-/// Throws what run_experiment throws (engine::InvalidConfig, std::bad_alloc, …).
+/// Throws what run_experiment throws (std::bad_alloc, the engine's own checks, …).
+RunOutcome run_job(const experiment::ValidExperiment& checked, JobSink& sink, std::stop_token stop,
+                   std::chrono::duration<double> report_interval);
+
+/// Issue 8, until server.cpp keeps a ValidExperiment per job: validates `config` (throws
+/// engine::InvalidConfig) and runs it as above. Goes when server.cpp passes the ValidExperiment
+/// that resolve_request() made.
 RunOutcome run_job(const experiment::ExperimentConfig& config, JobSink& sink, std::stop_token stop,
                    std::chrono::duration<double> report_interval);
 
-/// The fit and raw t_0.8 of a curve (model: Weibull); never throws.
+/// The curve's summary (analysis::summarize_curve, as winnow-run reports it): both model fits and
+/// the raw t_0.5, t_0.8, t_0.9; NaN where a value is not defined. Never throws.
 archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<double>& fraction);
 
 }  // namespace winnow::server

@@ -13,14 +13,19 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace winnow::server {
 
 struct Resolution {
-  experiment::ExperimentConfig config;
+  /// The checked config (experiment::validate()) within the server's limits; empty when errors.
+  std::optional<experiment::ValidExperiment> experiment;
   std::vector<std::string> errors;  ///< empty = valid
+  /// Issue 8, until server.cpp takes `experiment`: the same config as a plain value (and, when
+  /// there are errors, as far as it was resolved). Goes with run_job(const ExperimentConfig&).
+  experiment::ExperimentConfig config;
 };
 
 /// `crop_sets`: set id → {"preset": …, "crop": {…}} as received on CropParameterSet.

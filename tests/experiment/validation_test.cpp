@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: MIT
+// validate() is the only way to a ValidExperiment (what run_experiment takes), every error names
+// its field; the body count, the phase names and the number text the errors use.
+#include "winnow/experiment/experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <type_traits>
+
+namespace winnow::experiment {
+namespace {
+
+// Only validate() makes a ValidExperiment: it cannot be built from a config or default-built.
+static_assert(!std::is_default_constructible_v<ValidExperiment>);
+static_assert(!std::is_constructible_v<ValidExperiment, ExperimentConfig>);
+static_assert(!std::is_convertible_v<ExperimentConfig, ValidExperiment>);
+static_assert(!std::is_constructible_v<Validation, std::vector<ConfigError>>);
+static_assert(std::is_convertible_v<const ValidExperiment&, const ExperimentConfig&>);
+
+TEST(Validation, PresetsAreValidAndKeptAsGiven) {
+  for (const auto& name : preset_names()) {
+    const ExperimentConfig config = *preset(name);
+    const Validation validation = validate(config);
+    ASSERT_TRUE(validation.ok()) << name << ": " << validation.errors().front().message();
+    EXPECT_TRUE(validation.errors().empty());
+    const ValidExperiment& valid = validation.value();
+    EXPECT_EQ(valid.crop().straw_length_m, config.crop.straw_length_m) << name;
+    EXPECT_EQ(valid.settings().box_length_x_m, config.settings.box_length_x_m) << name;
+    EXPECT_EQ(&valid.config().crop, &valid.crop());
+  }
+}
+
+TEST(Validation, EveryProblemIsNamedAndNothingIsMade) {
+  auto config = *preset("small");
+  config.crop.straw_wall_m = 0.01;         // thicker than the radius
+  config.settings.aperture_m = -1.0;
+  const Validation validation = validate(config);
+  EXPECT_FALSE(validation.ok());
+  ASSERT_EQ(validation.errors().size(), 2u);
+  EXPECT_EQ(validation.errors()[0].field, "crop.straw_wall_m");
+  EXPECT_EQ(validation.errors()[0].value, "0.01");
+  EXPECT_EQ(validation.errors()[1].field, "settings.aperture_m");
+  try {
+    (void)validation.value();
+    FAIL() << "an invalid config gave a ValidExperiment";
+  } catch (const engine::InvalidConfig& e) {
+    EXPECT_EQ(e.errors().size(), 2u);
+  }
+  EXPECT_THROW((void)validate(config).value(), engine::InvalidConfig);
+}
+
+TEST(BodyCount, IsWhatTheExperimentBuilds) {
+  const auto config = *preset("small");
+  const BodyCount count = body_count(config);
+  EXPECT_EQ(count.nodes_per_straw, static_cast<std::size_t>(config.crop.straw_segments + 1));
+  EXPECT_EQ(count.bodies(), count.straws * count.nodes_per_straw + count.kernels);
+  // The small preset at release: 156 straws of 4 nodes and 133 kernels (README, winnow-run).
+  EXPECT_EQ(count.straws, 156u);
+  EXPECT_EQ(count.kernels, 133u);
+  EXPECT_EQ(count.bodies(), 757u);
+  const auto scene = initial_scene(validate(config).value());
+  EXPECT_EQ(scene.straws.size(), count.straws);
+  EXPECT_EQ(grain_release(config, 0.05).size(), count.kernels);
+}
+
+TEST(Phase, NamesAreTheEdgeNames) {
+  EXPECT_STREQ(to_string(Phase::filling), "filling");
+  EXPECT_STREQ(to_string(Phase::settling), "settling");
+  EXPECT_STREQ(to_string(Phase::agitating), "agitating");
+  EXPECT_STREQ(to_string(Phase::separating), "separating");
+  EXPECT_STREQ(to_string(Phase::done), "done");
+}
+
+TEST(NumberText, SixSignificantDigitsAsTheEngineWrites) {
+  EXPECT_EQ(number_text(0.003), "0.003");
+  EXPECT_EQ(number_text(1.0 / 3.0), "0.333333");
+  EXPECT_EQ(number_text(2.0e6), "2e+06");
+  EXPECT_EQ(number_text(1234567.0), "1.23457e+06");
+  EXPECT_EQ(number_text(-0.5), "-0.5");
+}
+
+}  // namespace
+}  // namespace winnow::experiment
