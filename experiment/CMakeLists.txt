@@ -2,6 +2,7 @@
 # The separation experiment and the virtual straw bending test, on top of the engine. Pure computation.
 add_library(winnow_experiment
   src/experiment.cpp
+  src/validation.cpp
   src/bending_test.cpp
 )
 add_library(winnow::experiment ALIAS winnow_experiment)

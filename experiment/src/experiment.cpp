@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/experiment/experiment.hpp"
 
+#include "scene.hpp"
 #include "winnow/engine/simulation.hpp"
 #include "winnow/experiment/fields.hpp"
 
@@ -9,44 +10,14 @@
 #include <limits>
 #include <numbers>
 #include <random>
-#include <cstdio>
 
 namespace winnow::experiment {
+
+using namespace detail;
+
 namespace {
 
 using engine::Vec3;
-
-// Collects range errors with the field's full name.
-class Checker {
- public:
-  explicit Checker(std::vector<ConfigError>& errors) : m_errors(errors) {}
-
-  void positive(const std::string& field, double value) {
-    if (!(value > 0.0) || !std::isfinite(value)) fail(field, value, "> 0");
-  }
-  void non_negative(const std::string& field, double value) {
-    if (!(value >= 0.0) || !std::isfinite(value)) fail(field, value, "≥ 0");
-  }
-  void in_range(const std::string& field, double value, double low, double high, bool low_open = false) {
-    const bool above_low = low_open ? value > low : value >= low;
-    if (!std::isfinite(value) || !above_low || value > high) {
-      fail(field, value, std::string(low_open ? "in (" : "in [") + number_text(low) + ", " + number_text(high) + "]");
-    }
-  }
-  void fail(const std::string& field, double value, const std::string& expected) {
-    m_errors.push_back({field, number_text(value), expected});
-  }
-  void fail(const std::string& field, const std::string& value, const std::string& expected) {
-    m_errors.push_back({field, value, expected});
-  }
-
- private:
-  std::vector<ConfigError>& m_errors;
-};
-
-double footprint_m2(const ExperimentSettings& s) { return s.box_length_x_m * s.box_length_y_m; }
-
-double straw_mass_kg(const CropParameters& c) { return c.straw_length_m * c.straw_unit_mass_kg_per_m; }
 
 // Straws are laid in horizontal layers this far apart (centre to centre, as a multiple of 2R):
 // a small gap so that no two straws overlap when placed.
@@ -55,30 +26,8 @@ constexpr double layer_spacing_factor = 1.1;
 // adsorption of needles jams well below close packing).
 constexpr double layer_fill_fraction = 0.35;
 
-// Estimated height of the straw fill before it settles, for the "does it fit" check.
-double fill_height_m(const ExperimentConfig& config) {
-  const auto& c = config.crop;
-  const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
-  const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
-  const double layers = std::ceil(static_cast<double>(body_count(config).straws) / per_layer);
-  return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
-}
-
 engine::PairProperties pair(double friction, double restitution, double rolling = 0.0) {
   return {friction, restitution, rolling};
-}
-
-double max_grain_radius_m(const CropParameters& c) {
-  switch (c.grain_radius_spread) {
-    case SpreadKind::none: return c.grain_radius_m;
-    case SpreadKind::uniform: return c.grain_radius_m + c.grain_radius_spread_m;
-    case SpreadKind::normal: return c.grain_radius_m + 3.0 * c.grain_radius_spread_m;  // truncated at 3σ
-  }
-  return c.grain_radius_m;
-}
-
-double min_grain_radius_m(const CropParameters& c) {
-  return 2.0 * c.grain_radius_m - max_grain_radius_m(c);
 }
 
 // The engine configuration of the box and the materials, without bodies.
@@ -283,11 +232,39 @@ class PassCounter final : public engine::Observer {
 
 }  // namespace
 
-std::string number_text(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return buffer;
+namespace detail {
+
+double footprint_m2(const ExperimentSettings& s) { return s.box_length_x_m * s.box_length_y_m; }
+
+double straw_mass_kg(const CropParameters& c) { return c.straw_length_m * c.straw_unit_mass_kg_per_m; }
+
+double max_grain_radius_m(const CropParameters& c) {
+  switch (c.grain_radius_spread) {
+    case SpreadKind::none: return c.grain_radius_m;
+    case SpreadKind::uniform: return c.grain_radius_m + c.grain_radius_spread_m;
+    case SpreadKind::normal: return c.grain_radius_m + 3.0 * c.grain_radius_spread_m;  // truncated at 3σ
+  }
+  return c.grain_radius_m;
 }
+
+double min_grain_radius_m(const CropParameters& c) {
+  return 2.0 * c.grain_radius_m - max_grain_radius_m(c);
+}
+
+double fill_height_m(const ExperimentConfig& config) {
+  const auto& c = config.crop;
+  const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
+  const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
+  const double layers = std::ceil(static_cast<double>(body_count(config).straws) / per_layer);
+  return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
+}
+
+double largest_stable_dt_s(const ExperimentConfig& config) {
+  const engine::SimulationConfig probe = probe_simulation(config);
+  return probe.integration.dt_safety_factor * engine::critical_time_step_s(probe);
+}
+
+}  // namespace detail
 
 BodyCount body_count(const ExperimentConfig& config) {
   const auto& c = config.crop;
@@ -331,133 +308,6 @@ bool from_string(std::string_view name, engine::NormalModel& out) {
   return false;
 }
 
-namespace {
-
-// Every problem of validate(), in the order the checks run.
-std::vector<ConfigError> problems(const ExperimentConfig& config) {
-  std::vector<ConfigError> errors;
-  Checker check(errors);
-  const auto& c = config.crop;
-  const auto& s = config.settings;
-
-  check.positive("crop.straw_length_m", c.straw_length_m);
-  check.positive("crop.straw_radius_m", c.straw_radius_m);
-  if (!(c.straw_wall_m > 0.0 && c.straw_wall_m <= c.straw_radius_m)) {
-    check.fail("crop.straw_wall_m", c.straw_wall_m, "> 0 and ≤ crop.straw_radius_m (" + number_text(c.straw_radius_m) + ")");
-  }
-  check.positive("crop.straw_bending_modulus_pa", c.straw_bending_modulus_pa);
-  check.positive("crop.straw_tensile_modulus_pa", c.straw_tensile_modulus_pa);
-  check.non_negative("crop.straw_shear_modulus_pa", c.straw_shear_modulus_pa);
-  check.positive("crop.straw_unit_mass_kg_per_m", c.straw_unit_mass_kg_per_m);
-  check.in_range("crop.straw_damping_ratio", c.straw_damping_ratio, 0.0, 1.0);
-  if (c.straw_segments < 1 || c.straw_segments > 64) {
-    check.fail("crop.straw_segments", std::to_string(c.straw_segments), "an integer in [1, 64]");
-  }
-  check.positive("crop.grain_radius_m", c.grain_radius_m);
-  check.positive("crop.grain_mass_kg", c.grain_mass_kg);
-  check.non_negative("crop.grain_radius_spread_m", c.grain_radius_spread_m);
-  if (c.grain_radius_spread != SpreadKind::none && c.grain_radius_m > 0.0 && min_grain_radius_m(c) <= 0.0) {
-    check.fail("crop.grain_radius_spread_m", c.grain_radius_spread_m,
-               std::string("< ") + number_text(c.grain_radius_spread == SpreadKind::normal ? c.grain_radius_m / 3.0 : c.grain_radius_m) +
-                   " so that every kernel keeps a positive radius");
-  }
-  check.positive("crop.grain_youngs_modulus_pa", c.grain_youngs_modulus_pa);
-  check.positive("crop.straw_youngs_modulus_pa", c.straw_youngs_modulus_pa);
-  check.positive("crop.steel_youngs_modulus_pa", c.steel_youngs_modulus_pa);
-  const std::pair<const char*, double> frictions[] = {
-      {"crop.grain_grain_friction", c.grain_grain_friction}, {"crop.grain_straw_friction", c.grain_straw_friction},
-      {"crop.grain_steel_friction", c.grain_steel_friction}, {"crop.straw_straw_friction", c.straw_straw_friction},
-      {"crop.straw_steel_friction", c.straw_steel_friction}, {"crop.grain_rolling_friction", c.grain_rolling_friction}};
-  for (const auto& [field, value] : frictions) check.in_range(field, value, 0.0, 10.0);
-  const std::pair<const char*, double> restitutions[] = {
-      {"crop.grain_grain_restitution", c.grain_grain_restitution}, {"crop.grain_straw_restitution", c.grain_straw_restitution},
-      {"crop.grain_steel_restitution", c.grain_steel_restitution}, {"crop.straw_straw_restitution", c.straw_straw_restitution},
-      {"crop.straw_steel_restitution", c.straw_steel_restitution}};
-  for (const auto& [field, value] : restitutions) check.in_range(field, value, 0.0, 1.0, true);
-
-  check.positive("settings.box_length_x_m", s.box_length_x_m);
-  check.positive("settings.box_length_y_m", s.box_length_y_m);
-  check.positive("settings.box_height_m", s.box_height_m);
-  check.positive("settings.aperture_m", s.aperture_m);
-  check.positive("settings.bar_width_m", s.bar_width_m);
-  check.non_negative("settings.amplitude_m", s.amplitude_m);
-  check.positive("settings.frequency_hz", s.frequency_hz);
-  check.positive("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
-  check.positive("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
-  check.non_negative("settings.settle_s", s.settle_s);
-  check.non_negative("settings.agitation_s", s.agitation_s);
-  check.positive("settings.duration_s", s.duration_s);
-  check.in_range("settings.stop_fraction", s.stop_fraction, 0.0, 1.0, true);
-  check.positive("settings.sample_interval_s", s.sample_interval_s);
-  if (s.sample_interval_s > 0.0 && s.duration_s > 0.0 && s.duration_s / s.sample_interval_s > 1.0e6) {
-    check.fail("settings.sample_interval_s", s.sample_interval_s,
-               "≥ settings.duration_s / 1e6 (" + number_text(s.duration_s / 1.0e6) + "): at most a million samples");
-  }
-  for (std::size_t i = 0; i < s.snapshot_times_s.size(); ++i) {
-    check.in_range("settings.snapshot_times_s[" + std::to_string(i) + "]", s.snapshot_times_s[i], 0.0, s.duration_s);
-  }
-  check.non_negative("settings.dt_s", s.dt_s);
-  if (s.threads < 1 || s.threads > 256) check.fail("settings.threads", std::to_string(s.threads), "an integer in [1, 256]");
-  if (!errors.empty()) return errors;  // the checks below assume the values above are sane
-
-  // Geometry: a straw must fit in the box lying down, and the fill must fit below the top.
-  const double fit = std::min(s.box_length_x_m, s.box_length_y_m);
-  if (c.straw_length_m + 2.0 * c.straw_radius_m * 1.05 >= fit) {
-    check.fail("crop.straw_length_m", c.straw_length_m,
-               "< the box's smaller side minus a straw diameter (" + number_text(fit - 2.1 * c.straw_radius_m) +
-                   " m): the straw does not fit in the box");
-  }
-  if (2.0 * max_grain_radius_m(c) * 1.15 + 2.0 * max_grain_radius_m(c) > fit) {
-    check.fail("crop.grain_radius_m", c.grain_radius_m, "small enough that a kernel fits in the box");
-  }
-  if (body_count(config).straws < 1) {
-    check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
-               "enough for at least one straw (" + number_text(straw_mass_kg(c) / footprint_m2(s)) + " kg/m²)");
-  }
-  if (body_count(config).kernels < 1) {
-    check.fail("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2,
-               "enough for at least one kernel (" + number_text(c.grain_mass_kg / footprint_m2(s)) + " kg/m²)");
-  }
-  constexpr std::size_t max_bodies = 2'000'000;
-  const std::size_t bodies = body_count(config).bodies();
-  if (bodies > max_bodies) {
-    check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
-               "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
-  }
-  if (!errors.empty()) return errors;
-  const double height_needed = 2.0 * fill_height_m(config);  // room above the fill for the grain and the throw
-  if (s.box_height_m < height_needed) {
-    check.fail("settings.box_height_m", s.box_height_m,
-               "≥ " + number_text(height_needed) + " m (twice the height of the loose straw fill)");
-  }
-
-  // The engine's own checks (moduli, time step) on a representative scene, renamed to our fields.
-  engine::SimulationConfig probe = probe_simulation(config);
-  const double critical = engine::critical_time_step_s(probe);
-  const double largest = probe.integration.dt_safety_factor * critical;
-  if (s.dt_s > largest) {
-    check.fail("settings.dt_s", s.dt_s, "≤ " + number_text(largest) + " s, the largest stable step for this crop set (0 = choose)");
-  }
-  return errors;
-}
-
-}  // namespace
-
-Validation validate(ExperimentConfig config) {
-  auto errors = problems(config);
-  if (!errors.empty()) return Validation(std::move(errors));
-  return Validation(ValidExperiment(std::move(config)));
-}
-
-const ValidExperiment& Validation::value() const& {
-  if (!m_valid) throw engine::InvalidConfig(m_errors);
-  return *m_valid;
-}
-
-ValidExperiment Validation::value() && {
-  if (!m_valid) throw engine::InvalidConfig(std::move(m_errors));
-  return std::move(*m_valid);
-}
 
 std::vector<std::string> preset_names() { return {"default", "small"}; }
 
@@ -495,8 +345,7 @@ engine::SimulationConfig initial_scene(const ValidExperiment& checked) {
   sim_config.straws = fill_straws(config, body_count(config).straws, rng);
   // Time step: an integer number of steps per sample interval, no larger than the stable step
   // (a requested dt_s is rounded down to that, never up).
-  engine::SimulationConfig probe = probe_simulation(config);
-  const double largest = probe.integration.dt_safety_factor * engine::critical_time_step_s(probe);
+  const double largest = detail::largest_stable_dt_s(config);
   const double wanted = s.dt_s > 0.0 ? s.dt_s : largest;
   const double steps = std::ceil(s.sample_interval_s / wanted - 1e-9);
   sim_config.integration.dt_s = s.sample_interval_s / steps;

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The experiment's scene as both experiment.cpp (which builds it) and validation.cpp (which checks
+// that it fits and is stable) see it. Internal to winnow::experiment.
+
+#include "winnow/experiment/experiment.hpp"
+
+namespace winnow::experiment::detail {
+
+[[nodiscard]] double footprint_m2(const ExperimentSettings& s);
+/// One straw: L · ML.
+[[nodiscard]] double straw_mass_kg(const CropParameters& c);
+/// The kernel radius range of the spread (normal: truncated at ±3σ).
+[[nodiscard]] double max_grain_radius_m(const CropParameters& c);
+[[nodiscard]] double min_grain_radius_m(const CropParameters& c);
+/// Estimated height of the loose straw fill before it settles (layers of randomly laid straws).
+[[nodiscard]] double fill_height_m(const ExperimentConfig& config);
+/// dt_safety_factor × the engine's critical step on a representative scene (one straw, one
+/// kernel of the smallest radius): the largest dt_s the experiment accepts and the one it chooses.
+[[nodiscard]] double largest_stable_dt_s(const ExperimentConfig& config);
+
+}  // namespace winnow::experiment::detail
