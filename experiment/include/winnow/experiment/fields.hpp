@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The fields of CropParameters and ExperimentSettings, by name, in one place. Every edge that maps
-// these structs (JSON, DDS types, archive attributes) walks this list, so a new field is added here
-// once. `visit(name, member)` is called for each field in declaration order.
+// The fields of CropParameters and ExperimentSettings, by name, in one place. The C++ edges walk
+// this list (the JSON of config/, and through it the archive's crop and settings attributes), so
+// a new field is listed here once for them. The wire types must list the fields again
+// (idl/winnow.idl, whose own walk the JSON <-> IDL mapping uses): tests/idl/field_list_test.cpp
+// fails while the two lists differ, and tests/experiment/fields_test.cpp while a member of the
+// structs is missing here. `visit(name, member)` is called for each field in declaration order.
 
 #include "winnow/experiment/experiment.hpp"
 
