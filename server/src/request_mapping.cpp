@@ -42,7 +42,7 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
     out.errors.push_back("preset = \"" + preset_name.substr(0, 64) + "\": unknown preset (known: " + preset_list() + ")");
     return out;
   }
-  out.config = *base;
+  experiment::ExperimentConfig resolved = *base;
   std::vector<engine::ConfigError> problems;
 
   const std::string set_id = request.value("crop_set_id", std::string());
@@ -53,7 +53,7 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
       return out;
     }
     const json& set = it->second;
-    experiment::CropParameters set_base = out.config.crop;
+    experiment::CropParameters set_base = resolved.crop;
     const std::string set_preset = set.value("preset", std::string());
     if (!set_preset.empty()) {
       const auto p = experiment::preset(set_preset);
@@ -63,38 +63,41 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
       }
       set_base = p->crop;
     }
-    out.config.crop = config::crop_from_json(set.value("crop", json::object()), &set_base,
-                                             "crop_set[" + set_id + "].crop", problems);
+    resolved.crop = config::crop_from_json(set.value("crop", json::object()), &set_base,
+                                         "crop_set[" + set_id + "].crop", problems);
   }
-  const experiment::CropParameters crop_base = out.config.crop;
-  const experiment::ExperimentSettings settings_base = out.config.settings;
-  out.config.crop = config::crop_from_json(request.value("crop", json::object()), &crop_base, "crop", problems);
-  out.config.settings =
+  const experiment::CropParameters crop_base = resolved.crop;
+  const experiment::ExperimentSettings settings_base = resolved.settings;
+  resolved.crop = config::crop_from_json(request.value("crop", json::object()), &crop_base, "crop", problems);
+  resolved.settings =
       config::settings_from_json(request.value("settings", json::object()), &settings_base, "settings", problems);
   add(out.errors, problems);
   if (!out.errors.empty()) return out;
 
-  out.config.settings.threads = job_threads(request, limits);
-  experiment::Validation validation = experiment::validate(out.config);
+  resolved.settings.threads = job_threads(request, limits);
+  experiment::Validation validation = experiment::validate(std::move(resolved));
   add(out.errors, validation.errors());
   if (!out.errors.empty()) return out;
 
   // The server's limits: a valid but absurd job must not occupy a worker for days or eat memory.
   using experiment::number_text;
-  const auto& s = out.config.settings;
+  const experiment::ValidExperiment& valid = validation.value();
+  const auto& s = valid.settings();
   const double simulated = s.settle_s + s.agitation_s + s.duration_s;
   if (simulated > limits.max_simulated_s) {
     out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number_text(simulated) +
                          " s exceeds this server's max_simulated_s = " + number_text(limits.max_simulated_s) + " s");
   }
-  const experiment::BodyCount count = experiment::body_count(out.config);
+  const experiment::BodyCount count = experiment::body_count(valid);
   if (static_cast<double>(count.bodies()) > limits.max_bodies) {
     out.errors.push_back("settings.box_length_x_m: " + std::to_string(count.kernels) + " grains and " +
                          std::to_string(count.straws) + " straws exceed this server's max_bodies = " +
                          number_text(limits.max_bodies) + " (smaller box or lower area densities)");
   }
   if (s.snapshot_times_s.size() > 1000) out.errors.push_back("settings.snapshot_times_s: at most 1000 snapshots");
-  if (out.errors.empty()) out.experiment = std::move(validation).value();
+  if (!out.errors.empty()) return out;
+  out.config = valid;  // issue 8 transition (Resolution::config)
+  out.experiment = std::move(validation).value();
   return out;
 }
 

@@ -23,8 +23,8 @@ struct Resolution {
   /// The checked config (experiment::validate()) within the server's limits; empty when errors.
   std::optional<experiment::ValidExperiment> experiment;
   std::vector<std::string> errors;  ///< empty = valid
-  /// Issue 8, until server.cpp takes `experiment`: the same config as a plain value (and, when
-  /// there are errors, as far as it was resolved). Goes with run_job(const ExperimentConfig&).
+  /// Issue 8, until server.cpp takes `experiment`: the same config as a plain value (set only
+  /// when valid). Goes with run_job(const ExperimentConfig&).
   experiment::ExperimentConfig config;
 };
 
