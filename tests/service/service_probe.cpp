@@ -63,15 +63,25 @@ int archive_json(const std::string& path) {
     s.push_back(data[2 * i + 1]);
   }
   const hid_t fit = H5Gopen(file, ("/job/" + job + "/fit").c_str(), H5P_DEFAULT);
+  auto model_fit = [](hid_t group) {
+    return json{{"a", number_or_null(double_attribute(group, "a"))},
+                {"b", number_or_null(double_attribute(group, "b"))},
+                {"r2", number_or_null(double_attribute(group, "r2"))},
+                {"rmse", number_or_null(double_attribute(group, "rmse"))},
+                {"t80_fit_s", number_or_null(double_attribute(group, "t80_fit"))}};
+  };
+  json fit_json = model_fit(fit);
+  fit_json["t50_raw_s"] = number_or_null(double_attribute(fit, "t50_raw"));
+  fit_json["t80_raw_s"] = number_or_null(double_attribute(fit, "t80_raw"));
+  fit_json["t90_raw_s"] = number_or_null(double_attribute(fit, "t90_raw"));
+  if (H5Lexists(fit, "logistic", H5P_DEFAULT) > 0) {
+    const hid_t logistic = H5Gopen(fit, "logistic", H5P_DEFAULT);
+    fit_json["logistic"] = model_fit(logistic);
+    H5Gclose(logistic);
+  }
   json out{{"job_id", job},
            {"jobs_in_file", count},
-           {"fit",
-            {{"a", number_or_null(double_attribute(fit, "a"))},
-             {"b", number_or_null(double_attribute(fit, "b"))},
-             {"r2", number_or_null(double_attribute(fit, "r2"))},
-             {"rmse", number_or_null(double_attribute(fit, "rmse"))},
-             {"t80_fit_s", number_or_null(double_attribute(fit, "t80_fit"))},
-             {"t80_raw_s", number_or_null(double_attribute(fit, "t80_raw"))}}},
+           {"fit", std::move(fit_json)},
            {"curve", {{"t_s", t}, {"fraction", s}}}};
   H5Gclose(fit);
   H5Sclose(space);

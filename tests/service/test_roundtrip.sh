@@ -23,7 +23,26 @@ assert len(bus["curve"]["t_s"]) > 10, "curve too short"
 for k in ("a", "b", "r2", "rmse", "t80_fit_s", "t80_raw_s"):
     x, y = bus["fit"][k], h5["fit"][k]
     assert (x is None and y is None) or x == y, (k, x, y)
+for k in ("a", "b", "r2", "rmse", "t80_fit_s"):  # the logistic fit, when the bus carries it
+    if "logistic" in bus["fit"]:
+        assert bus["fit"]["logistic"][k] == h5["fit"]["logistic"][k], ("logistic", k)
 print("bus == archive:", len(bus["curve"]["t_s"]), "points, a =", bus["fit"]["a"], "b =", bus["fit"]["b"])
+PY
+# The same experiment in winnow-run: the same curve and the same summary (analysis::summarize_curve).
+"$WINNOW_RUN" -q "$tiny" -o "$work/run.jsonl" || fail "winnow-run exited $?"
+python3 - "$work/result.json" "$work/run.jsonl" <<'PY' || fail "winnowd and winnow-run summarise the run differently"
+import json, sys
+bus = json.load(open(sys.argv[1]))
+lines = [json.loads(l) for l in open(sys.argv[2])]
+run = [l for l in lines if l["type"] == "result"][0]["fit"]
+assert [l["S"] for l in lines if l["type"] == "sample"] == bus["curve"]["fraction"], "the curves differ"
+for k in ("a", "b", "r2", "rmse", "t80_fit_s"):
+    assert bus["fit"][k] == run["weibull"][k], ("weibull", k, bus["fit"][k], run["weibull"][k])
+assert bus["fit"]["t80_raw_s"] == run["t80_raw_s"]
+if "logistic" in bus["fit"]:  # a server that publishes the whole summary: all of winnow-run's
+    for k, v in run.items():
+        assert bus["fit"][k] == v, (k, bus["fit"][k], v)
+print("winnowd == winnow-run:", sorted(run))
 PY
 # late-joining status (a new process, after the fact)
 state=$(client status "$id" --json | jq -r .state)
