@@ -13,13 +13,13 @@
 
 namespace winnow::engine {
 
-namespace detail {
-
 std::string number_text(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.6g", value);
   return buffer;
 }
+
+namespace detail {
 
 namespace {
 
@@ -237,7 +237,6 @@ InvalidConfig::InvalidConfig(std::vector<ConfigError> errors)
     : m_errors(std::move(errors)), m_what(join_errors(m_errors)) {}
 
 using detail::add_error;
-using detail::number_text;
 
 std::vector<ConfigError> validate(const SimulationConfig& c) {
   std::vector<ConfigError> errors;

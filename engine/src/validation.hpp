@@ -10,8 +10,7 @@
 
 namespace winnow::engine::detail {
 
-/// Text of a number for error messages (%.6g).
-[[nodiscard]] std::string number_text(double value);
+using winnow::engine::number_text;
 
 void validate_sphere(const SimulationConfig& config, const SphereSpec& sphere, const std::string& prefix,
                      std::vector<ConfigError>& errors);

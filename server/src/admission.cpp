@@ -104,7 +104,7 @@ Verdict Admission::resolve(const std::string& id, const nlohmann::json& request)
   if (!resolution.errors.empty()) return reject(id, join(resolution.errors));
   Verdict admitted = verdict(Verdict::Kind::admit, id);
   admitted.request = request;
-  admitted.config = std::move(resolution.config);
+  admitted.config = std::move(resolution.experiment);
   return admitted;
 }
 

@@ -34,7 +34,7 @@ struct Verdict {
   std::string id;
   std::string reason;                   ///< reject: the field and why; ignore: a log line, or empty
   nlohmann::json request;               ///< admit: the request as JSON
-  experiment::ExperimentConfig config;  ///< admit: resolved and validated
+  std::optional<experiment::ValidExperiment> config;  ///< admit: resolved and validated
 };
 
 class Admission {

@@ -9,7 +9,7 @@
 namespace winnow::server {
 
 void JobLedger::accept(const std::string& id, const nlohmann::json& request,
-                       const experiment::ExperimentConfig& experiment_config, std::uint32_t round,
+                       const experiment::ValidExperiment& experiment_config, std::uint32_t round,
                        const std::string& note) {
   auto job = std::make_shared<Job>();
   job->id = id;
@@ -55,7 +55,7 @@ void JobLedger::accept(const std::string& id, const nlohmann::json& request,
              round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note);
 }
 
-void JobLedger::restore(const JournalEntry& entry, const experiment::ExperimentConfig& experiment_config) {
+void JobLedger::restore(const JournalEntry& entry, const experiment::ValidExperiment& experiment_config) {
   auto job = std::make_shared<Job>();
   job->id = entry.job_id;
   job->priority = entry.priority;

@@ -41,7 +41,7 @@ struct Job {
   std::int32_t priority = 0;
   std::uint64_t sequence = 0;
   std::string owner;
-  experiment::ExperimentConfig config;
+  std::optional<experiment::ValidExperiment> config;  ///< set on acceptance or recovery
   std::string request_json;
   std::string config_json;
   std::string accepted_utc;
@@ -65,10 +65,10 @@ class JobLedger {
   /// Accepts a valid job: its journal row is committed, only then is queued published and the job
   /// queued. `round` > 0: this server won the job's election (a row our journal holds unfinished
   /// or handed over is ours again). A re-delivery of an accepted job does nothing.
-  void accept(const std::string& id, const nlohmann::json& request, const experiment::ExperimentConfig& config,
+  void accept(const std::string& id, const nlohmann::json& request, const experiment::ValidExperiment& config,
               std::uint32_t round = 0, const std::string& note = {});
   /// Queues a job of our journal again after a restart (alone; with work sharing the server bids).
-  void restore(const JournalEntry& entry, const experiment::ExperimentConfig& config);
+  void restore(const JournalEntry& entry, const experiment::ValidExperiment& config);
   /// Refuses a request: publishes rejected and keeps the id for the retention. `won_round` > 0:
   /// this server won the job's election, so its done claim is the verdict every server follows.
   void reject(const std::string& id, const std::string& reason, std::uint32_t won_round = 0);

@@ -192,9 +192,9 @@ void Server::Impl::act_on(Verdict verdict) {
     case Verdict::Kind::reject:
       return m_ledger.reject(verdict.id, verdict.reason);
     case Verdict::Kind::admit:
-      if (m_config.share_work) return m_sharing.offer(verdict.id, verdict.request, verdict.config, false);
+      if (m_config.share_work) return m_sharing.offer(verdict.id, verdict.request, *verdict.config, false);
       if (auto full = m_admission.queue_full(m_ledger.queued(), false)) return m_ledger.reject(verdict.id, *full);
-      return m_ledger.accept(verdict.id, verdict.request, verdict.config);
+      return m_ledger.accept(verdict.id, verdict.request, *verdict.config);
   }
 }
 
@@ -234,7 +234,7 @@ void Server::Impl::elect() {
       continue;
     }
     m_sharing.own(job);
-    m_ledger.accept(job.id, job.request, job.config, job.round, job.note);
+    m_ledger.accept(job.id, job.request, *job.config, job.round, job.note);
   }
 }
 
@@ -284,7 +284,7 @@ void Server::Impl::recover() {
       m_ledger.set_row_state(entry.job_id, JobState::done, "", entry.archive_path);
     }
     if (entry.state == JobState::queued || entry.state == JobState::running) {
-      experiment::ExperimentConfig experiment_config;
+      std::optional<experiment::ValidExperiment> experiment_config;
       try {
         experiment_config = config::experiment_from_json(json::parse(entry.config_json));
       } catch (const std::exception& e) {
@@ -297,7 +297,7 @@ void Server::Impl::recover() {
       }
       ++requeued;
       if (!m_config.share_work) {
-        m_ledger.restore(entry, experiment_config);
+        m_ledger.restore(entry, *experiment_config);
         continue;
       }
       // Another server may have taken it over while we were down: run it only if we win it again.
@@ -306,7 +306,7 @@ void Server::Impl::recover() {
         request = json::parse(entry.request_json);
       } catch (const std::exception&) {
       }
-      m_sharing.offer(entry.job_id, request, experiment_config, true);
+      m_sharing.offer(entry.job_id, request, *experiment_config, true);
       continue;
     }
     // Finished: republish the final status (and result) while inside the retention. A job

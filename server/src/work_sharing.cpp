@@ -25,7 +25,7 @@ std::int64_t WorkSharing::load_milli() const {
 }
 
 void WorkSharing::offer(const std::string& id, const nlohmann::json& request,
-                        const experiment::ExperimentConfig& experiment_config, bool in_journal) {
+                        const experiment::ValidExperiment& experiment_config, bool in_journal) {
   Candidate candidate;
   candidate.request = request;
   candidate.config = experiment_config;

@@ -34,7 +34,7 @@ namespace winnow::server {
 struct WonJob {
   std::string id;
   nlohmann::json request;
-  experiment::ExperimentConfig config;
+  std::optional<experiment::ValidExperiment> config;
   std::uint32_t round = 0;
   std::int64_t load = 0;
   std::string note;  ///< "taken over from server X", "resumed after a server restart", or empty
@@ -52,7 +52,7 @@ class WorkSharing {
 
   /// A valid job: bids for it, or stands by while another server holds it. `in_journal`: our
   /// journal has its row (a restart).
-  void offer(const std::string& id, const nlohmann::json& request, const experiment::ExperimentConfig& config,
+  void offer(const std::string& id, const nlohmann::json& request, const experiment::ValidExperiment& config,
              bool in_journal);
   /// Another server holds a job we owned (`holder`): back to a bid claim, standing by for it.
   void stand_by(const Job& job, const std::string& holder);
@@ -80,7 +80,7 @@ class WorkSharing {
   /// server owns it and bids again when that owner's claim lapses.
   struct Candidate {
     nlohmann::json request;
-    experiment::ExperimentConfig config;
+    std::optional<experiment::ValidExperiment> config;
     bool bidding = false;  ///< our bid of `round` is on the bus and undecided
     std::uint32_t round = 0;
     std::int64_t load = 0;

@@ -61,7 +61,7 @@ void WorkerPool::run_one(Job& job) {
   m_log.info("running job {} (attempt {})", job.id, job.attempt);
   BusSink sink(m_bus, job);
   try {
-    RunOutcome outcome = run_job(job.config, sink, job.stop.get_token(),
+    RunOutcome outcome = run_job(*job.config, sink, job.stop.get_token(),
                                  std::chrono::duration<double>(m_config.status_interval_s));
     if (outcome.cancelled) {
       if (job.stop_reason == StopReason::handover) {
@@ -84,8 +84,8 @@ void WorkerPool::run_one(Job& job) {
       auto& record = outcome.record;
       record.job_id = job.id;
       record.request_json = job.request_json;
-      record.crop_json = config::to_json(job.config.crop).dump();
-      record.settings_json = config::to_json(job.config.settings).dump();
+      record.crop_json = config::to_json(job.config->crop()).dump();
+      record.settings_json = config::to_json(job.config->settings()).dump();
       record.server_id = m_config.server_id;
       record.versions = m_versions;
       record.accepted_utc = job.accepted_utc;

@@ -140,6 +140,9 @@ struct SimulationConfig {
 };
 
 /// One problem found by validate(): which field, what it held, what was expected.
+/// A number as configuration errors write it (printf "%.6g"): every layer's errors use this one.
+[[nodiscard]] std::string number_text(double value);
+
 struct ConfigError {
   std::string field;     ///< dotted path, e.g. "straws[3].properties.wall_m"
   std::string value;     ///< the offending value as text

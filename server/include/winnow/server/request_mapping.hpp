@@ -13,13 +13,15 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace winnow::server {
 
 struct Resolution {
-  experiment::ExperimentConfig config;
+  /// The checked config (experiment::validate()) within the server's limits; empty when errors.
+  std::optional<experiment::ValidExperiment> experiment;
   std::vector<std::string> errors;  ///< empty = valid
 };
 

@@ -31,7 +31,7 @@ struct ServerConfig {
   std::size_t max_string_bytes = 256; ///< longest job id, owner, preset or crop set id accepted
   std::size_t max_queue = 10000;      ///< queued jobs beyond this are rejected
   double max_simulated_s = 600.0;     ///< settle + agitation + duration of one job
-  double max_bodies = 200000.0;       ///< estimated grains + straws of one job
+  double max_bodies = 200000.0;       ///< grains + straw nodes of one job (experiment::body_count)
   bool share_work = true;             ///< elect one owner per job through JobClaim (README "Several servers on one domain")
   double claim_settle_s = 0.3;        ///< a bid is decided this long after it is written (the others' bids arrive)
 
