@@ -47,7 +47,9 @@ for id in "${victim_jobs[@]}"; do
   [[ $id == "$running" ]] || [[ $(runs "$id" s1 s2) == 1 ]] || fail "job $id (never started on $victim) started $(runs "$id" s1 s2) times"
 done
 # Takeover time: from the kill to the survivor's owner claim, and to its start of the killed job.
-t_claim=$(grep "accepted job $running " "$log" | sed 's/^\[\([^]]*\)\].*/\1/')
+# (Under load both servers may win round 1 before the other's bid arrives; the claim book settles
+# it and the loser hands over, so the survivor's log can hold an earlier 'accepted' line too.)
+t_claim=$(grep "accepted job $running .*taken over from" "$log" | tail -1 | sed 's/^\[\([^]]*\)\].*/\1/')
 t_run=$(grep "running job $running (" "$log" | tail -1 | sed 's/^\[\([^]]*\)\].*/\1/')
 python3 - "$killed_at" "$t_claim" "$t_run" <<'PY' >&2
 import sys, datetime
