@@ -7,6 +7,7 @@ set(_winnow_engine_tests
   neighbour_test
   straw_test
   grating_test
+  straw_support_test
   determinism_test
   config_test
   bending_test_test
