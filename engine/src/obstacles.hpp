@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 
 namespace winnow::engine {
 
@@ -22,15 +23,21 @@ struct ObstacleSlot {
   Vec3 shear = Vec3::Zero();
 };
 constexpr int sphere_slot_count = 3;
-constexpr int segment_slot_count = 6;
+// A segment on a wall is held at both ends (two contacts, two slots), and one lying on the
+// grating can rest on several bars at once.
+constexpr int segment_slot_count = 8;
 using SphereSlots = std::array<ObstacleSlot, sphere_slot_count>;
 using SegmentSlots = std::array<ObstacleSlot, segment_slot_count>;
 using SphereSlotRolling = std::array<Vec3, sphere_slot_count>;
 
+/// The key of a segment's far-end (t = 1) contact with a wall: the wall's key with this bit set,
+/// so that the two end contacts keep separate histories (wall and bar keys stay below 2^23).
+constexpr ObstacleKey far_end_bit = 1u << 31;
+
 struct ObstacleContact {
   ContactGeometry geometry;
   ObstacleKey key = no_obstacle;
-  bool bar = false;
+  std::optional<Bar> bar;  ///< the bar, for a bar contact
 };
 constexpr int max_obstacle_contacts = 16;
 using ObstacleContacts = std::array<ObstacleContact, max_obstacle_contacts>;

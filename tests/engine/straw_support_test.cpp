@@ -142,11 +142,13 @@ TEST(StrawOnGrating, SticksOnTwoBarsBelowTheFrictionAngle) {
 
 TEST(StrawOnGrating, SlidesOnTwoBarsAboveTheFrictionAngleWithCoulombAcceleration) {
   const double angle = 1.15 * std::atan(mu);
-  // 0.05 s: 0.75 mm of sliding, so both ends stay over their bars (they reach 1.875 mm past
-  // the bars' centre lines).
-  const double seconds = 0.05;
+  // 0.08 s: 1.9 mm of sliding, so the trailing end, which starts 1.875 mm short of its bar's
+  // centre line, is still over that bar's top (it leaves it after 3.4 mm).
+  const double seconds = 0.08;
   const double expected = 0.5 * g * (std::sin(angle) - mu * std::cos(angle)) * seconds * seconds;
-  // 3 %: as in friction_test.cpp, the tangential springs' start-up before the segment slides.
+  // 3 %: the tangential springs' start-up. Friction reaches μ N only once the springs have
+  // stretched ~0.1 µm, and until then the straw accelerates almost freely: it starts sliding
+  // with ~4e-4 m/s more than Coulomb's law gives (measured), 1.4 % of the distance here.
   EXPECT_NEAR(two_bar_slide_m(angle, seconds), expected, 0.03 * expected);
 }
 
@@ -196,7 +198,8 @@ TEST(StrawOnFloor, StrawIsHeldAtEveryNodeOnce) {
 
 double floor_slide_m(double angle, double seconds) {
   const double R = crop_straw().outer_radius_m;
-  const StrawSpec straw = lying_straw({0.01, 0.05, R + 2e-6}, 0.08 / 3, 3, 10e-6);
+  // From x = 5 mm: 13 mm of room before the far end meets the wall at x = 0.1 m.
+  const StrawSpec straw = lying_straw({0.005, 0.05, R + 2e-6}, 0.08 / 3, 3, 10e-6);
   Simulation sim(floor_scene(straw));
   run_for(sim, 0.3);
   const double x0 = mean_x(sim);
@@ -212,9 +215,9 @@ TEST(StrawOnFloor, SticksBelowTheFrictionAngle) {
 
 TEST(StrawOnFloor, SlidesAboveTheFrictionAngleWithCoulombAcceleration) {
   const double angle = 1.15 * std::atan(mu);
-  const double seconds = 0.2;
+  const double seconds = 0.15;  // 6.8 mm of sliding
   const double expected = 0.5 * g * (std::sin(angle) - mu * std::cos(angle)) * seconds * seconds;
-  // 3 %: as on the grating.
+  // 3 %: as on the grating (1 % of the distance here).
   EXPECT_NEAR(floor_slide_m(angle, seconds), expected, 0.03 * expected);
 }
 

@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -193,11 +194,62 @@ struct Bar {
   return ball_bar_contact(x, r, bar);
 }
 
+/// The stretch [t_lo, t_hi] ⊂ [0, 1] of the line (u0, z0) + t (du, dz) that lies within R of the
+/// rectangle of `bar`'s cross-section (inside the rectangle rounded by R), or false when there is
+/// none. The line is clipped to the rectangle grown by R, and an end that falls in a corner square
+/// of it is moved to where the line meets that corner's circle.
+[[nodiscard]] inline bool bar_section_stretch(const Bar& bar, double u0, double z0, double du, double dz, double R,
+                                              double& t_lo, double& t_hi) {
+  const double hw = 0.5 * bar.width;
+  const double lo_u = bar.centre - hw, hi_u = bar.centre + hw;
+  const double lo_z = bar.top_z - bar.width, hi_z = bar.top_z;
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  auto slab = [&](double p, double d, double a, double b) {
+    if (d == 0.0) {
+      if (p < a || p > b) {  // parallel to the slab and outside it: empty
+        lo = std::numeric_limits<double>::infinity();
+        hi = -lo;
+      }
+      return;
+    }
+    const double t1 = (a - p) / d, t2 = (b - p) / d;
+    lo = std::max(lo, std::min(t1, t2));
+    hi = std::min(hi, std::max(t1, t2));
+  };
+  slab(u0, du, lo_u - R, hi_u + R);
+  slab(z0, dz, lo_z - R, hi_z + R);
+  if (!(lo <= hi)) return false;
+  // An end in a corner square: the rounded rectangle's boundary there is the corner's circle.
+  const double a = du * du + dz * dz;
+  auto corner_root = [&](double t, bool entry, double& out) {
+    if (!std::isfinite(t)) return true;
+    const double u = u0 + t * du, z = z0 + t * dz;
+    if ((u >= lo_u && u <= hi_u) || (z >= lo_z && z <= hi_z)) return true;  // on a face: exact
+    const double cu = u < lo_u ? lo_u : hi_u, cz = z < lo_z ? lo_z : hi_z;
+    const double eu = u0 - cu, ez = z0 - cz;
+    const double b = eu * du + ez * dz;
+    const double disc = b * b - a * (eu * eu + ez * ez - R * R);
+    if (disc < 0.0 || a <= 0.0) return false;
+    out = (entry ? -b - std::sqrt(disc) : -b + std::sqrt(disc)) / a;
+    return true;
+  };
+  if (!corner_root(lo, true, lo) || !corner_root(hi, false, hi)) return false;
+  t_lo = std::max(lo, 0.0);
+  t_hi = std::min(hi, 1.0);
+  return t_lo <= t_hi;
+}
+
 /// Segment (capsule) A against bar B. The bar is infinite along its axis, so the distance is a
 /// 2-D problem in the plane across it: the segment's projection against the rectangle. The
-/// candidates are the two segment ends and the rectangle's four corners (the closest pair of a
-/// segment and a convex polygon always involves one of them); equal candidates (a segment lying
-/// flat across the bar) are averaged, so the contact sits in the middle of the bar's top.
+/// candidates for the deepest point are the two segment ends and the rectangle's four corners
+/// (the closest pair of a segment and a convex polygon always involves one of them); the overlap
+/// and the normal are those of the deepest point. The contact point (and t_a, where the force
+/// goes by the lever rule) is the middle of the stretch of the axis that is within R of the bar:
+/// a segment lying flat across the bar touches it in the middle of its top, and as the segment
+/// tilts the point moves smoothly towards the lower edge. (Placing it at the deepest point
+/// would make it jump from one edge of the top to the other whenever the tilt changes sign:
+/// a segment resting across bars would rock on them, and slide at a lower friction, issue 9.)
 [[nodiscard]] inline std::optional<ContactGeometry> segment_bar_contact(const Eigen::Vector3d& p0,
                                                                         const Eigen::Vector3d& p1, double R,
                                                                         const Bar& bar) {
@@ -207,17 +259,11 @@ struct Bar {
   const double du = p1[across] - u0, dz = p1[2] - z0;
   const double len2 = du * du + dz * dz;
   double best = std::numeric_limits<double>::infinity();
-  double t_sum = 0.0;
-  int n_best = 0;
+  double t_best = 0.0;
   auto consider = [&](double dist, double t) {
-    const double tol = 1e-9 * bar.width;
-    if (dist < best - tol) {
+    if (dist < best) {
       best = dist;
-      t_sum = t;
-      n_best = 1;
-    } else if (dist <= best + tol) {
-      t_sum += t;
-      ++n_best;
+      t_best = t;
     }
   };
   double nu = 0.0, nz = 0.0;
@@ -234,9 +280,17 @@ struct Bar {
     }
   }
   if (best >= R) return std::nullopt;
-  const double t = t_sum / n_best;
-  auto g = ball_bar_contact(p0 + t * (p1 - p0), R, bar);
-  if (g) g->t_a = t;
+  auto g = ball_bar_contact(p0 + t_best * (p1 - p0), R, bar);
+  if (!g) return std::nullopt;
+  double t = t_best;
+  double t_lo = 0.0, t_hi = 1.0;
+  if (len2 <= 0.0) {
+    t = 0.5;  // along the bar: the projection is a point, the whole segment touches
+  } else if (bar_section_stretch(bar, u0, z0, du, dz, R, t_lo, t_hi)) {
+    t = 0.5 * (t_lo + t_hi);
+  }
+  g->t_a = t;
+  g->point = p0 + t * (p1 - p0) - (R - 0.5 * g->overlap) * g->normal;
   return g;
 }
 
@@ -253,29 +307,23 @@ struct Bar {
   return g;
 }
 
-/// Segment (capsule) A against a plane wall B: the deeper end, or the middle when both ends are
-/// equally deep (a straw lying flat on the wall).
-[[nodiscard]] inline std::optional<ContactGeometry> segment_plane_contact(const Eigen::Vector3d& p0,
-                                                                          const Eigen::Vector3d& p1, double R,
-                                                                          const Eigen::Vector3d& plane_point,
-                                                                          const Eigen::Vector3d& plane_normal) {
-  const double d0 = (p0 - plane_point).dot(plane_normal);
-  const double d1 = (p1 - plane_point).dot(plane_normal);
-  const double tol = 1e-9 * R;
-  double t = 0.0;
-  if (std::abs(d0 - d1) <= tol) {
-    t = 0.5;
-  } else if (d1 < d0) {
-    t = 1.0;
+/// Segment (capsule) A against a plane wall B: one contact at each end of the axis whose end cap
+/// reaches the plane, [0] at t = 0 and [1] at t = 1. The capsule's distance to a plane is linear
+/// along its axis, so its deepest points are the ends; a segment lying flat touches along its
+/// length and is held at both ends, each end with its own overlap R − d_i, d_i the end's distance
+/// from the plane (the usual capsule-on-plane pair of contacts). Each contact changes smoothly as
+/// the segment tilts; one held at the deeper end only would jump from end to end.
+[[nodiscard]] inline std::array<std::optional<ContactGeometry>, 2> segment_plane_contacts(
+    const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double R, const Eigen::Vector3d& plane_point,
+    const Eigen::Vector3d& plane_normal) {
+  std::array<std::optional<ContactGeometry>, 2> out;
+  for (int end = 0; end < 2; ++end) {
+    const Eigen::Vector3d& p = end == 0 ? p0 : p1;
+    auto g = sphere_plane_contact(p, R, plane_point, plane_normal);
+    if (g) g->t_a = end;
+    out[static_cast<std::size_t>(end)] = g;
   }
-  const double dist = std::min(d0, d1);
-  if (dist >= R) return std::nullopt;
-  ContactGeometry g;
-  g.normal = plane_normal;
-  g.overlap = R - dist;
-  g.point = p0 + t * (p1 - p0) - (R - 0.5 * g.overlap) * plane_normal;
-  g.t_a = t;
-  return g;
+  return out;
 }
 
 }  // namespace winnow::engine
