@@ -11,8 +11,9 @@
 // multiple of p for a seamless pattern). The apertures are the p − w squares between them.
 // The bars near a body are found by index arithmetic: k from floor((u − reach)/p) to
 // ceil((u + reach)/p), O(1) per body. Where an x-bar and a y-bar cross, both can report the same
-// top-face contact; the caller keeps only the deeper of two contacts with (nearly) the same
-// normal, so a body on a crossing is pushed once.
+// top-face contact; the caller (obstacles.cpp) drops a contact whose point lies over the crossing
+// bar when that bar reports one with the same normal, so a body on a crossing is pushed once,
+// while a body resting on several bars away from their crossings keeps every support.
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/contact_geometry.hpp"
@@ -25,6 +26,7 @@ namespace winnow::engine {
 
 /// Identifies a wall or bar in a body's contact slots (stable over time).
 /// 0..5: walls x=0, x=Lx, y=0, y=Ly, floor (grating disabled), lid; bars: 16 + 2·(k + 2^20) + axis.
+/// (A straw segment's far-end contact with a wall sets bit 31 of the wall's key, obstacles.hpp.)
 using ObstacleKey = std::uint32_t;
 inline constexpr ObstacleKey no_obstacle = 0xffffffffu;
 
