@@ -82,10 +82,9 @@ int segment_obstacles(const Box& box, const StrawStore& straws, std::uint32_t se
   // Both ends on a wall, each its own contact and slot; the joint rule gives an interior joint's
   // contact to the segment that starts there, so the joint is pushed once.
   for (const Box::Wall& w : box.walls()) {
-    const auto ends = segment_plane_contacts(p0, p1, R, w.point, w.normal);
-    for (std::size_t end = 0; end < 2; ++end) {
-      if (ends[end] && straws.owns_contact(seg, ends[end]->t_a)) {
-        out[static_cast<std::size_t>(n++)] = {*ends[end], end == 0 ? w.key : w.key | far_end_bit, {}};
+    for (int end = 0; end < 2; ++end) {
+      if (auto g = segment_plane_contact(p0, p1, R, w.point, w.normal, end); g && straws.owns_contact(seg, g->t_a)) {
+        out[static_cast<std::size_t>(n++)] = {*g, end == 0 ? w.key : w.key | far_end_bit, {}};
       }
     }
   }

@@ -21,7 +21,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -307,23 +306,20 @@ struct Bar {
   return g;
 }
 
-/// Segment (capsule) A against a plane wall B: one contact at each end of the axis whose end cap
-/// reaches the plane, [0] at t = 0 and [1] at t = 1. The capsule's distance to a plane is linear
+/// Segment (capsule) A against a plane wall B, at one end of the axis: `end` 0 (t = 0) or 1
+/// (t = 1), when that end's cap reaches the plane. The capsule's distance to a plane is linear
 /// along its axis, so its deepest points are the ends; a segment lying flat touches along its
-/// length and is held at both ends, each end with its own overlap R − d_i, d_i the end's distance
-/// from the plane (the usual capsule-on-plane pair of contacts). Each contact changes smoothly as
-/// the segment tilts; one held at the deeper end only would jump from end to end.
-[[nodiscard]] inline std::array<std::optional<ContactGeometry>, 2> segment_plane_contacts(
-    const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double R, const Eigen::Vector3d& plane_point,
-    const Eigen::Vector3d& plane_normal) {
-  std::array<std::optional<ContactGeometry>, 2> out;
-  for (int end = 0; end < 2; ++end) {
-    const Eigen::Vector3d& p = end == 0 ? p0 : p1;
-    auto g = sphere_plane_contact(p, R, plane_point, plane_normal);
-    if (g) g->t_a = end;
-    out[static_cast<std::size_t>(end)] = g;
-  }
-  return out;
+/// length and is held at both ends, each end its own contact with its own overlap R − d_end,
+/// d_end the end's distance from the plane (the usual capsule-on-plane pair of contacts). Each
+/// contact changes smoothly as the segment tilts; one at the deeper end only would jump from end
+/// to end.
+[[nodiscard]] inline std::optional<ContactGeometry> segment_plane_contact(const Eigen::Vector3d& p0,
+                                                                          const Eigen::Vector3d& p1, double R,
+                                                                          const Eigen::Vector3d& plane_point,
+                                                                          const Eigen::Vector3d& plane_normal, int end) {
+  auto g = sphere_plane_contact(end == 0 ? p0 : p1, R, plane_point, plane_normal);
+  if (g) g->t_a = end == 0 ? 0.0 : 1.0;
+  return g;
 }
 
 }  // namespace winnow::engine
