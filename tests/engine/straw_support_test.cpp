@@ -84,6 +84,10 @@ double max_speed(const Simulation& sim) {
 
 const double mu = small_experiment().crop.straw_steel_friction;
 
+// Resting after 0.3 s of settling: the nodes move at ~1e-14 m/s (measured), while a support
+// that comes and goes (one end held at a time, the other dropping) keeps them at ~1e-4 m/s.
+constexpr double at_rest_m_per_s = 1e-6;
+
 // ---------------------------------------------------------------- on the grating (defect 1)
 
 // One segment of the default straw (0.15 m / 8 = 18.75 mm) along x across the two bars that run
@@ -118,9 +122,7 @@ TEST(StrawOnGrating, SegmentAcrossTwoParallelBarsRestsOnBoth) {
                 0.01 * node_mass_kg(scene.straw, 0) * g)
         << "bar " << bar << " at t = " << t;
   }
-  // At rest: a support that comes and goes (the other end dropping and bouncing) keeps the
-  // nodes moving at mm/s; 1e-4 m/s is two orders of magnitude below that.
-  EXPECT_LT(max_speed(sim), 1e-4);
+  EXPECT_LT(max_speed(sim), at_rest_m_per_s);
 }
 
 double two_bar_slide_m(double angle, double seconds) {
@@ -169,7 +171,7 @@ TEST(StrawOnFloor, SegmentRestsOnBothEnds) {
     // 1 %: as on the grating, the residual bounce is far below it.
     EXPECT_NEAR(support_force_n(c, R - sim.straw_node_positions()[j].z()), weight, 0.01 * weight) << "node " << j;
   }
-  EXPECT_LT(max_speed(sim), 1e-4);  // as on the grating
+  EXPECT_LT(max_speed(sim), at_rest_m_per_s);
 }
 
 // The small experiment's whole straw (3 segments, 4 nodes) flat on the floor: every node is held,
@@ -193,7 +195,7 @@ TEST(StrawOnFloor, StrawIsHeldAtEveryNodeOnce) {
   // 1 %: as above. A joint pushed twice would sit higher and its overlap would show about
   // half its share; a node held part-time would sit lower and show more.
   EXPECT_NEAR(sum, weight, 0.01 * weight);
-  EXPECT_LT(max_speed(sim), 1e-4);
+  EXPECT_LT(max_speed(sim), at_rest_m_per_s);
 }
 
 double floor_slide_m(double angle, double seconds) {
