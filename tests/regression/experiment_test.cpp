@@ -64,7 +64,7 @@ const ExperimentResult& small_result() {
   return result;
 }
 
-void check_starts_at_zero_never_decreases_ends_above_ninety() {
+void check_starts_at_zero_never_decreases_ends_high() {
   const auto& r = small_result();
   ASSERT_GT(r.curve.size(), 10u);
   EXPECT_EQ(r.curve.front().t_s, 0.0);
@@ -73,7 +73,10 @@ void check_starts_at_zero_never_decreases_ends_above_ninety() {
     EXPECT_GE(r.curve[i].fraction, r.curve[i - 1].fraction) << "at t = " << r.curve[i].t_s;
     EXPECT_GT(r.curve[i].t_s, r.curve[i - 1].t_s);
   }
-  EXPECT_GT(r.curve.back().fraction, 0.9);
+  // The small preset stops at 4 s. Its end point scatters between seeds: before the grating fix
+  // of issue 9 (defects 1 and 5) seeds 1 and 3 ended at 0.970 and 0.865; after it seed 1 ends at
+  // 0.887 (S(2 s) 0.617). 0.85 holds across those seeds and still fails a bed that holds the grain.
+  EXPECT_GT(r.curve.back().fraction, 0.85);
   EXPECT_LE(r.curve.back().fraction, 1.0);
   EXPECT_GT(r.grain_count, 50u);
   EXPECT_GT(r.straw_count, 50u);
@@ -131,7 +134,7 @@ void check_close_to_the_stored_curve() {
 
 // One run of the small preset serves every check (each ctest test is its own process).
 TEST(SmallExperiment, IsAProperSeparationCurve) {
-  check_starts_at_zero_never_decreases_ends_above_ninety();
+  check_starts_at_zero_never_decreases_ends_high();
   check_sigmoidal_and_fitted_by_weibull();
   check_no_grain_passes_before_it_can_have_fallen();
   check_close_to_the_stored_curve();
