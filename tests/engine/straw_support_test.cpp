@@ -23,7 +23,7 @@ experiment::ExperimentConfig small_experiment() { return *experiment::preset("sm
 
 // The small experiment's still box and materials with only `straws` in it.
 SimulationConfig experiment_scene(bool grating, std::vector<StrawSpec> straws) {
-  SimulationConfig c = experiment::initial_scene(small_experiment());
+  SimulationConfig c = experiment::initial_scene(experiment::validate(small_experiment()).value());
   c.spheres.clear();
   c.straws = std::move(straws);
   c.box.grating.enabled = grating;
