@@ -11,6 +11,7 @@ set(_winnow_engine_tests
   determinism_test
   config_test
   bending_test_test
+  bulk_density_test_test
   stability_test
 )
 foreach(_t IN LISTS _winnow_engine_tests)
