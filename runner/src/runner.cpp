@@ -5,6 +5,7 @@
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/engine/straw.hpp"
 #include "winnow/experiment/bending_test.hpp"
+#include "winnow/experiment/bulk_density_test.hpp"
 #include "winnow/experiment/experiment.hpp"
 
 #include <CLI/CLI.hpp>
@@ -103,6 +104,72 @@ int bending_test(const experiment::CropParameters& crop, int segments, double sp
   }
 }
 
+// The virtual bulk density test of the crop set's kernels (calibration, DESIGN §6).
+int bulk_density_test(const experiment::ExperimentConfig& config, std::size_t kernels, bool periodic, bool quiet) {
+  experiment::BulkDensityTestSettings settings;
+  settings.kernel_count = kernels;
+  settings.lateral = periodic ? engine::LateralBoundary::periodic : engine::LateralBoundary::walls;
+  settings.seed = config.settings.seed;
+  settings.threads = config.settings.threads;
+  const auto& c = config.crop;
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = experiment::bulk_density_test(c, config.settings.normal_model, settings);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto vec = [](const engine::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
+    const char* spread = c.grain_radius_spread == experiment::SpreadKind::none      ? "none"
+                         : c.grain_radius_spread == experiment::SpreadKind::uniform ? "uniform"
+                                                                                    : "normal";
+    const json out = {
+        {"type", "bulk_density_test"},
+        {"bulk_density_kg_per_m3", r.bulk_density_kg_per_m3},
+        {"solid_fraction", r.solid_fraction},
+        {"kernel_density_kg_per_m3", r.kernel_density_kg_per_m3},
+        {"whole_bed_density_kg_per_m3", r.whole_bed_density_kg_per_m3},
+        {"bed_height_m", r.bed_height_m},
+        {"region", {{"lower_m", vec(r.region.lower)}, {"upper_m", vec(r.region.upper)}}},
+        {"kernels_centred_in_region", r.kernels_centred_in_region},
+        {"kernel_count", r.kernel_count},
+        {"box_side_m", r.box_side_m},
+        {"lateral", periodic ? "periodic" : "walls"},
+        {"settle_time_s", r.settle_time_s},
+        {"hit_cap", r.hit_cap},
+        {"max_settle_s", settings.max_settle_s},
+        {"kinetic_energy_per_kernel_j", r.kinetic_energy_per_kernel_j},
+        {"energy_threshold_j", r.energy_threshold_j},
+        {"dt_s", r.dt_s},
+        {"steps", r.steps},
+        {"wall_s", wall_s},
+        {"inputs",
+         {{"grain_radius_m", c.grain_radius_m},
+          {"grain_mass_kg", c.grain_mass_kg},
+          {"grain_radius_spread", spread},
+          {"grain_radius_spread_m", c.grain_radius_spread_m},
+          {"grain_youngs_modulus_pa", c.grain_youngs_modulus_pa},
+          {"steel_youngs_modulus_pa", c.steel_youngs_modulus_pa},
+          {"grain_grain_friction", c.grain_grain_friction},
+          {"grain_steel_friction", c.grain_steel_friction},
+          {"grain_grain_restitution", c.grain_grain_restitution},
+          {"grain_steel_restitution", c.grain_steel_restitution},
+          {"grain_rolling_friction", c.grain_rolling_friction},
+          {"normal_model", config.settings.normal_model == engine::NormalModel::hertz ? "hertz" : "linear"},
+          {"seed", settings.seed}}}};
+    std::cout << out.dump() << "\n";
+    if (!quiet) {
+      std::fprintf(stderr,
+                   "winnow-run: bulk density %.0f kg/m^3 (solid fraction %.4f x kernel density %.0f kg/m^3; wheat "
+                   "740-800), %zu kernels, bed %.1f mm high in a %.1f mm box, settled in %.2f s%s, %.1f s wall\n",
+                   r.bulk_density_kg_per_m3, r.solid_fraction, r.kernel_density_kg_per_m3, r.kernel_count,
+                   1e3 * r.bed_height_m, 1e3 * r.box_side_m, r.settle_time_s,
+                   r.hit_cap ? " (CAP HIT: not settled)" : "", wall_s);
+    }
+    return r.hit_cap ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "winnow-run: the bulk density test is rejected: " << e.what() << "\n";
+    return 2;
+  }
+}
+
 }  // namespace
 
 int run(const std::vector<std::string>& args) {
@@ -122,6 +189,11 @@ int run(const std::vector<std::string>& args) {
   app.add_option("--segments", bend_segments, "bending test: segments of the test straw (even, >= 12 for 2 %)");
   app.add_option("--span", bend_span_m, "bending test: support span [m] (default 0.8 L)");
   app.add_option("--load", bend_load_n, "bending test: mid-span load [N] (default: 1 % deflection)");
+  bool bulk = false, bulk_periodic = false;
+  std::size_t bulk_kernels = 2000;
+  app.add_flag("--bulk-density-test", bulk, "pour the scenario's kernels on a closed floor and measure the bulk density instead");
+  app.add_option("--kernels", bulk_kernels, "bulk density test: kernels poured (default 2000)")->check(CLI::Range(10, 1000000));
+  app.add_flag("--periodic", bulk_periodic, "bulk density test: periodic sides instead of walls (no wall margin)");
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend());
     app.parse(reversed);
@@ -164,6 +236,7 @@ int run(const std::vector<std::string>& args) {
 
   const experiment::ExperimentConfig& config = *checked;
   if (bend) return bending_test(config.crop, bend_segments, bend_span_m, bend_load_n);
+  if (bulk) return bulk_density_test(config, bulk_kernels, bulk_periodic, quiet);
 
   ConsoleProgress progress(quiet);
   const auto start = std::chrono::steady_clock::now();
