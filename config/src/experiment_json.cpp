@@ -72,6 +72,7 @@ struct FieldReader {
   static std::string allowed_names(experiment::SpreadKind) { return "one of \"none\", \"uniform\", \"normal\""; }
   static std::string allowed_names(engine::LateralBoundary) { return "one of \"walls\", \"periodic\""; }
   static std::string allowed_names(engine::NormalModel) { return "one of \"hertz\", \"linear\""; }
+  static std::string allowed_names(engine::DampingModel) { return "one of \"restitution\", \"local\""; }
 
   void report_unknown(std::initializer_list<const char*> also_allowed = {}) {
     for (const auto& [key, value] : object.items()) {

@@ -43,6 +43,15 @@ double reference_impact_speed(const SimulationConfig& c) {
   return box_speed + std::sqrt(2.0 * c.gravity_m_per_s2.norm() * c.box.height_m) + 0.5;
 }
 
+// With local damping a force is up to (1 + λ) times the spring's: every critical step shrinks
+// by √(1 + λ) (config.hpp, DampingSettings). Exactly 1 with the restitution model.
+CriticalStep with_local_damping(const SimulationConfig& c, CriticalStep step) {
+  if (c.damping.model != DampingModel::local || !(c.damping.local_coefficient > 0.0)) return step;
+  step.dt_s /= std::sqrt(1.0 + c.damping.local_coefficient);
+  step.limited_by += " with local damping (/ sqrt(1 + lambda))";
+  return step;
+}
+
 }  // namespace
 
 double straw_rest_length_m(const StrawSpec& straw) {
@@ -57,14 +66,15 @@ CriticalStep critical_step_of_sphere(const SimulationConfig& c, const SphereSpec
     return {std::numeric_limits<double>::infinity(), ""};
   }
   if (c.contact.normal_model == NormalModel::linear) {
-    return {std::sqrt(s.mass_kg / c.contact.linear_normal_stiffness_n_per_m), "the linear contact sqrt(m/k_n) of a sphere"};
+    return with_local_damping(
+        c, {std::sqrt(s.mass_kg / c.contact.linear_normal_stiffness_n_per_m), "the linear contact sqrt(m/k_n) of a sphere"});
   }
   // Rayleigh time π r √(ρ/G) / (0.1631 ν + 0.8766) (Li et al. 2005, as in LIGGGHTS and EDEM).
   const MaterialProperties& mp = c.contact.materials[static_cast<std::size_t>(s.material)];
   const double rho = s.mass_kg / (4.0 / 3.0 * std::numbers::pi * s.radius_m * s.radius_m * s.radius_m);
   const double g = mp.youngs_modulus_pa / (2.0 * (1.0 + mp.poisson_ratio));
   const double t_r = std::numbers::pi * s.radius_m * std::sqrt(rho / g) / (0.1631 * mp.poisson_ratio + 0.8766);
-  return {t_r, "the Rayleigh time of a sphere"};
+  return with_local_damping(c, {t_r, "the Rayleigh time of a sphere"});
 }
 
 CriticalStep critical_step_of_straw(const SimulationConfig& c, const ContactLaw& law, const StrawSpec& s) {
@@ -94,7 +104,7 @@ CriticalStep critical_step_of_straw(const SimulationConfig& c, const ContactLaw&
     if (steel < out.dt_s) out = {steel, "the contact of a straw's end node with steel"};
     if (straw < out.dt_s) out = {straw, "the contact of two straws' end nodes"};
   }
-  return out;
+  return with_local_damping(c, out);
 }
 
 void check_time_step(const SimulationConfig& c, const CriticalStep& critical, std::vector<ConfigError>& errors) {
@@ -255,6 +265,17 @@ std::vector<ConfigError> validate(const SimulationConfig& c) {
     errors.push_back({"gravity_m_per_s2", detail::vec_text(c.gravity_m_per_s2), "finite"});
   }
   if (!(c.pass_depth_m >= 0.0) || !std::isfinite(c.pass_depth_m)) add_error(errors, "pass_depth_m", c.pass_depth_m, ">= 0");
+  const DampingSettings& dm = c.damping;
+  if (dm.model != DampingModel::restitution && dm.model != DampingModel::local) {
+    errors.push_back({"damping.model", std::to_string(static_cast<int>(dm.model)), "restitution or local"});
+  } else if (dm.model == DampingModel::local) {
+    if (!(dm.local_coefficient >= 0.0) || !(dm.local_coefficient < 1.0)) {
+      add_error(errors, "damping.local_coefficient", dm.local_coefficient, "in [0, 1)");
+    }
+  } else if (dm.local_coefficient != 0.0) {
+    add_error(errors, "damping.local_coefficient", dm.local_coefficient,
+              "0 with damping.model restitution (the coefficient acts only with the local model)");
+  }
 
   const ContactSettings& ct = c.contact;
   if (ct.normal_model != NormalModel::hertz && ct.normal_model != NormalModel::linear) {

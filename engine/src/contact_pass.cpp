@@ -5,6 +5,7 @@
 #include "winnow/engine/contact_geometry.hpp"
 #include "winnow/engine/contact_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace winnow::engine {
@@ -85,6 +86,23 @@ struct SegmentPair {
 // Obstacles (walls, bars) are steel of infinite mass and radius: m* is the body's (or the
 // segment point's) mass, R* its radius; the kernels are sphere_obstacles and segment_obstacles.
 
+// Local non-viscous damping (config.hpp, DampingSettings) of a body's contact (and internal)
+// force or torque `f`, component by component: f_i − λ |f_i| sign(v_i). The sign is taken
+// implicitly, at the velocity of the next half step, v + dt (f_total + d)/m (v the half-step
+// velocity, d the damping; both half kicks use this force): where a damping of at most λ |f_i|
+// stops the body within the step it only stops it (sign(0) is the interval [−1, 1], as for
+// static friction), so a body at rest neither chatters nor creeps. `rest_i` =
+// −(m v_i/dt + f_total_i) is the damping that stops it, f_total the undamped force on the body
+// (gravity and the box's inertia included).
+[[gnu::always_inline]] inline Vec3 local_damping(const Vec3& f, const Vec3& rest, double lambda) {
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) {
+    const double cap = lambda * std::abs(f[k]);
+    out[k] = f[k] + std::clamp(rest[k], -cap, cap);
+  }
+  return out;
+}
+
 // Drops a pair's history when its surfaces have separated.
 template <class... History>
 void separate(std::uint8_t& active, History&... history) {
@@ -112,6 +130,10 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
   const LateralPeriod period = s.period;
   const double drag = s.background_damping;
   const bool roll = sp.rolling;
+  // Local damping: contact and internal forces are summed apart from the body forces.
+  const bool local = s.config.damping.model == DampingModel::local;
+  const double lambda = s.config.damping.local_coefficient;
+  const double inv_dt = 1.0 / (history_dt > 0.0 ? history_dt : s.dt);  // a refresh judges with the run's step
 
   // Raw pointers in locals: the compiler need not reload them after every store.
   const Vec3* const q_x = sp.x.data();
@@ -225,7 +247,8 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
     for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const double mi = sp.mass_kg[i];
-      Vec3 f = mi * g + sp.external[i] - (drag * mi) * sp.v[i];
+      const Vec3 body = mi * g + sp.external[i] - (drag * mi) * sp.v[i];
+      Vec3 f = local ? Vec3(Vec3::Zero()) : body;  // with local damping: the contacts alone first
       Vec3 tq = Vec3::Zero();
       const int noc = sphere_obstacles(s.box, sp.x[i], sp.radius_m[i], oc);
       unsigned used = 0;
@@ -276,6 +299,12 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
             tq += pl.sg_force[p].torque;
           }
         }
+      }
+      if (local) {
+        const Vec3 rest_force = -((mi * inv_dt) * sp.v[i] + body + f);
+        const Vec3 rest_torque = -((inv_dt / sp.inv_inertia[i]) * sp.w[i] + tq);
+        f = body + local_damping(f, rest_force, lambda);
+        tq = local_damping(tq, rest_torque, lambda);
       }
       sp.force[i] = f;
       sp.torque[i] = tq;
@@ -338,14 +367,25 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
         const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
         const std::uint32_t first = m.first_node;
         const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
+        auto body_force = [&](std::uint32_t node) {
+          return Vec3(st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node]);
+        };
         for (std::uint32_t j = 0; j < m.node_count; ++j) {
           const std::uint32_t node = first + j;
-          Vec3 f = st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node];
+          Vec3 f = local ? Vec3(Vec3::Zero()) : body_force(node);  // with local damping: contacts and springs first
           if (j > 0) f += st.seg_fb[seg0 + j - 1];
           if (j + 1 < m.node_count) f += st.seg_fa[seg0 + j];
           st.force[node] = f;
         }
         add_straw_internal_forces(m, &st.x[first], &st.v[first], &st.force[first]);
+        if (local) {
+          for (std::uint32_t j = 0; j < m.node_count; ++j) {
+            const std::uint32_t node = first + j;
+            const Vec3 body = body_force(node);
+            const Vec3 rest = -((st.node_mass_kg[node] * inv_dt) * st.v[node] + body + st.force[node]);
+            st.force[node] = body + local_damping(st.force[node], rest, lambda);
+          }
+        }
       }
     }
   }

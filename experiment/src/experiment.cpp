@@ -37,6 +37,7 @@ engine::SimulationConfig base_simulation(const ExperimentConfig& config) {
   engine::SimulationConfig sim;
   sim.integration.threads = s.threads;
   sim.contact.normal_model = s.normal_model;
+  sim.damping = {s.damping_model, s.local_damping_coefficient};
   using engine::Material;
   auto& m = sim.contact.materials;
   m[static_cast<std::size_t>(Material::grain)].youngs_modulus_pa = c.grain_youngs_modulus_pa;
@@ -303,6 +304,12 @@ bool from_string(std::string_view name, engine::LateralBoundary& out) {
 }
 bool from_string(std::string_view name, engine::NormalModel& out) {
   for (auto k : {engine::NormalModel::hertz, engine::NormalModel::linear}) {
+    if (name == to_string(k)) return out = k, true;
+  }
+  return false;
+}
+bool from_string(std::string_view name, engine::DampingModel& out) {
+  for (auto k : {engine::DampingModel::restitution, engine::DampingModel::local}) {
     if (name == to_string(k)) return out = k, true;
   }
   return false;

@@ -110,6 +110,14 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
   }
   check.non_negative("settings.dt_s", s.dt_s);
   if (s.threads < 1 || s.threads > 256) check.fail("settings.threads", std::to_string(s.threads), "an integer in [1, 256]");
+  if (s.damping_model == engine::DampingModel::local) {
+    if (!(s.local_damping_coefficient >= 0.0) || !(s.local_damping_coefficient < 1.0)) {
+      check.fail("settings.local_damping_coefficient", s.local_damping_coefficient, "in [0, 1)");
+    }
+  } else if (s.local_damping_coefficient != 0.0) {
+    check.fail("settings.local_damping_coefficient", s.local_damping_coefficient,
+               "0 with settings.damping_model \"restitution\" (it acts only with \"local\")");
+  }
   if (!errors.empty()) return errors;  // the checks below assume the values above are sane
 
   // Geometry: a straw must fit in the box lying down, and the fill must fit below the top.

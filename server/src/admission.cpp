@@ -61,6 +61,7 @@ Verdict Admission::check(const msg::JobRequest& request, const std::function<boo
       {"crop.grain_radius_spread", request.crop.grain_radius_spread ? msg::text(request.crop.grain_radius_spread) : ""},
       {"settings.lateral", request.settings.lateral ? msg::text(request.settings.lateral) : ""},
       {"settings.normal_model", request.settings.normal_model ? msg::text(request.settings.normal_model) : ""},
+      {"settings.damping_model", request.settings.damping_model ? msg::text(request.settings.damping_model) : ""},
   };
   for (const auto& [field, value] : strings) {
     if (value.size() > m_config.max_string_bytes) {

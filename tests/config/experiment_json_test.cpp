@@ -2,6 +2,7 @@
 // The JSON edge of the experiment: every bad input is rejected naming its field; the shipped
 // example files are exactly the presets.
 #include "winnow/config/experiment_json.hpp"
+#include "winnow/experiment/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -81,6 +82,25 @@ TEST(ExperimentJson, RangeErrorsAreNamed) {
   EXPECT_TRUE(names(rejected_fields(small_with("settings", "dt_s", 1.0e-2)), "settings.dt_s"));
   EXPECT_TRUE(names(rejected_fields(small_with("settings", "box_length_x_m", 0.05)), "crop.straw_length_m"));
   EXPECT_TRUE(names(rejected_fields(small_with("crop", "grain_grain_restitution", 0.0)), "crop.grain_grain_restitution"));
+}
+
+// The dissipation model is chosen by name; its coefficient is checked against it, and the engine
+// gets both (config.hpp, DampingSettings).
+TEST(ExperimentJson, DampingModelIsChosenByNameWithItsCoefficient) {
+  json doc = {{"preset", "small"}, {"settings", {{"damping_model", "local"}, {"local_damping_coefficient", 0.4}}}};
+  const experiment::ValidExperiment local = experiment_from_json(doc);
+  EXPECT_EQ(local.settings().damping_model, engine::DampingModel::local);
+  const engine::SimulationConfig scene = experiment::initial_scene(local);
+  EXPECT_EQ(scene.damping.model, engine::DampingModel::local);
+  EXPECT_EQ(scene.damping.local_coefficient, 0.4);
+  EXPECT_EQ(experiment::initial_scene(experiment_from_json(json{{"preset", "small"}})).damping.model,
+            engine::DampingModel::restitution);
+  EXPECT_TRUE(names(rejected_fields(small_with("settings", "damping_model", "viscous")), "settings.damping_model"));
+  doc["settings"]["local_damping_coefficient"] = 1.0;
+  EXPECT_TRUE(names(rejected_fields(doc), "settings.local_damping_coefficient"));
+  // A coefficient without the local model would be ignored: it is an error instead.
+  EXPECT_TRUE(names(rejected_fields(small_with("settings", "local_damping_coefficient", 0.3)),
+                    "settings.local_damping_coefficient"));
 }
 
 TEST(ExperimentJson, ErrorMessageSaysValueAndExpectation) {

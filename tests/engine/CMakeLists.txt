@@ -9,6 +9,7 @@ set(_winnow_engine_tests
   grating_test
   determinism_test
   config_test
+  damping_test
   bending_test_test
   stability_test
 )

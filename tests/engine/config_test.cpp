@@ -90,6 +90,27 @@ TEST(Config, TooLargeTimeStepNamesTheLargestStableStep) {
   EXPECT_TRUE(validate(c).empty());
 }
 
+TEST(Config, LocalDampingCoefficientIsCheckedAndShrinksTheStableStep) {
+  SimulationConfig c = good();
+  c.damping.model = DampingModel::local;
+  for (double lambda : {-0.1, 1.0, 1.5}) {
+    c.damping.local_coefficient = lambda;
+    expect_error(c, "damping.local_coefficient");
+  }
+  // The coefficient acts only with the local model: set alone, it is an error, not ignored.
+  c = good();
+  c.damping.local_coefficient = 0.3;
+  expect_error(c, "damping.local_coefficient");
+  // Forces up to (1 + λ) times the springs': every critical step / √(1 + λ) (config.hpp).
+  c = good();
+  const double plain = critical_time_step_s(c);
+  c.damping.model = DampingModel::local;
+  c.damping.local_coefficient = 0.44;
+  EXPECT_NEAR(critical_time_step_s(c), plain / 1.2, 1e-12 * plain);
+  c.damping.local_coefficient = 0.0;
+  EXPECT_EQ(critical_time_step_s(c), plain);
+}
+
 TEST(Config, BoxSmallerThanAStrawIsRejected) {
   SimulationConfig c = good();
   c.box.length_x_m = 0.1;

@@ -126,11 +126,45 @@ struct IntegrationSettings {
   int threads = 1;
 };
 
+/// Where the motion loses energy (DESIGN §2.2).
+enum class DampingModel : std::uint8_t {
+  restitution,  ///< the contact law's dashpots (set by each pair's restitution) and the straw's internal damping
+  local,        ///< the above plus local non-viscous damping of coefficient λ (Cundall's scheme, as Yade and PFC)
+};
+
+/// Local non-viscous damping (Cundall 1987, "Distinct element models of rock and soil structure";
+/// Yade's NewtonIntegrator.damping with dampGravity = false; PFC's "local damping"). With
+/// model = local, before each kick every component of the damped force F of a body is changed
+/// against the body's velocity v relative to the box (the engine's frame):
+///   F_i ← F_i − λ |F_i| sign(v_i)     i = x, y, z,   λ = local_coefficient ∈ [0, 1).
+/// The damped force of a sphere is the sum of its contacts, and its torque M (all of it contact
+/// torque) is damped the same way against ω; that of a straw node is its contacts plus its
+/// internal springs (axial, bending and their viscous parts). Gravity, the box's inertial force,
+/// external forces and the background drag are never damped, so free flight in the box is not
+/// slowed.
+/// A linear contact without dashpot (e = 1) then rebounds with e = √((1 − λ)/(1 + λ)): the force
+/// is (1 + λ) k δ while the overlap grows and (1 − λ) k δ while it shrinks, so ½ m v_out² =
+/// (1 − λ)/(1 + λ) · ½ m v_in². The restitutions still act with this model (set them to 1 for the
+/// scheme alone, as the other codes run it). Because the force is up to (1 + λ) times the spring's,
+/// every critical step (critical_time_step_s) is divided by √(1 + λ).
+/// Rest: with gravity undamped the scheme has no single rest state. A body whose contact force F
+/// lies within [W/(1 + λ), W/(1 − λ)] of the rest of its load W is held by a damping of at most
+/// λ |F|, as by static friction. sign(v_i) is therefore taken implicitly, at the velocity of the
+/// next half step, with sign(0) the interval [−1, 1]: where a damping of at most λ |F_i| stops
+/// the body within the step it only stops it. (An explicit sign makes a resting body chatter at
+/// ~λ g dt and creep toward F = W/(1 − λ), the faster the smaller dt.) Away from rest the two are
+/// the same but for the instant of the switch, which moves by half a step.
+struct DampingSettings {
+  DampingModel model = DampingModel::restitution;
+  double local_coefficient = 0.0;  ///< λ [-], in [0, 1); 0 with model = restitution
+};
+
 /// Everything one simulation needs. Positions are in the box frame at t = 0.
 struct SimulationConfig {
   IntegrationSettings integration{};
   Vec3 gravity_m_per_s2{0.0, 0.0, -9.81};
   ContactSettings contact{};
+  DampingSettings damping{};
   BoxSettings box{};
   std::vector<SphereSpec> spheres;
   std::vector<StrawSpec> straws;
@@ -177,7 +211,8 @@ class InvalidConfig : public std::exception {
 ///     height; the box speed counts even while box.oscillation is disabled, since a still box is
 ///     switched to that motion later), ζ = c_n/2 the pair's damping ratio (contact_law.hpp), for
 ///     an end node on steel (m* = m_e, R* = R) and two end nodes (m* = m_e/2, R* = R/2);
-///   straw springs: 2/ω_max (√(1+ζ²) − ζ) with ω_max = max(2√(k_e/m), 4√(k_b/m)/l) (straw.hpp).
+///   straw springs: 2/ω_max (√(1+ζ²) − ζ) with ω_max = max(2√(k_e/m), 4√(k_b/m)/l) (straw.hpp);
+///   each divided by √(1 + λ) with local damping (DampingSettings: forces up to (1 + λ) times the springs').
 /// The safety factor (integration.dt_safety_factor, 0.5) covers the rest: a node in several
 /// contacts at once, or a contact on top of the straw's own springs.
 /// +infinity for a configuration without bodies.

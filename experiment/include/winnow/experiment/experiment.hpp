@@ -72,6 +72,12 @@ struct ExperimentSettings {
   double dt_s = 0.0;               ///< 0 = choose: safety factor · critical step
   std::uint64_t seed = 1;
   int threads = 1;
+  /// Where the motion loses energy (engine::DampingSettings): "restitution" (the contact
+  /// restitutions and the straw's internal damping alone) or "local" (those plus local
+  /// non-viscous damping of coefficient local_damping_coefficient on contact and straw-spring
+  /// forces relative to the box, as Yade and PFC; set the restitutions to 1 for that scheme alone).
+  engine::DampingModel damping_model = engine::DampingModel::restitution;
+  double local_damping_coefficient = 0.0;  ///< λ ∈ [0, 1) with damping_model local; 0 otherwise
 };
 
 struct ExperimentConfig {

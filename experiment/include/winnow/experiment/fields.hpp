@@ -66,6 +66,8 @@ void visit_fields(Settings& s, Visitor&& visit) {
   visit("dt_s", s.dt_s);
   visit("seed", s.seed);
   visit("threads", s.threads);
+  visit("damping_model", s.damping_model);
+  visit("local_damping_coefficient", s.local_damping_coefficient);
 }
 
 /// Names of the enum values as they appear at the edges (JSON, CLI, archive).
@@ -83,10 +85,14 @@ inline constexpr const char* to_string(engine::LateralBoundary k) {
 inline constexpr const char* to_string(engine::NormalModel k) {
   return k == engine::NormalModel::hertz ? "hertz" : "linear";
 }
+inline constexpr const char* to_string(engine::DampingModel k) {
+  return k == engine::DampingModel::restitution ? "restitution" : "local";
+}
 
 /// Parses an enum name; false when the name is not one of the values.
 bool from_string(std::string_view name, SpreadKind& out);
 bool from_string(std::string_view name, engine::LateralBoundary& out);
 bool from_string(std::string_view name, engine::NormalModel& out);
+bool from_string(std::string_view name, engine::DampingModel& out);
 
 }  // namespace winnow::experiment
