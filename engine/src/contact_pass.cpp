@@ -202,7 +202,11 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
           const std::uint32_t seg = pl.sg_seg[p];
           SphereSegmentPair c;
           if (!sphere_segment_pair(s, i, seg, c)) {
-            separate(pl.sg_active[p], pl.sg_shear[p]);
+            if (roll) {
+              separate(pl.sg_active[p], pl.sg_shear[p], pl.sg_rolling[p]);
+            } else {
+              separate(pl.sg_active[p], pl.sg_shear[p]);
+            }
             continue;
           }
           pl.sg_active[p] = 1;
@@ -213,7 +217,18 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
           const Vec3 v_seg = (1.0 - t) * st.v[a] + t * st.v[a + 1];
           const PairCoefficients& pc = lw.pair(sp.material[i], Material::straw);
           const ContactForce cf = contact_force(lw, pc, c.geo, v_sphere - v_seg, c.m_eff, c.r_eff, pl.sg_shear[p], history_dt);
-          pl.sg_force[p] = {cf.force, lever.cross(cf.force), t};
+          Vec3 torque = lever.cross(cf.force);
+          if (roll && pc.rolling_friction > 0.0) {
+            // Rolling relative to the segment: its angular velocity across its axis is that of
+            // the chord, d × ḋ / |d|²; about its own axis it has none (nodes carry no rotation).
+            // The reaction −M_r has no node rotation to act on and is dropped (straw.hpp).
+            const Vec3 d = st.x[a + 1] - st.x[a];
+            const double d2 = d.squaredNorm();
+            const Vec3 w_seg = d2 > 0.0 ? Vec3(d.cross(st.v[a + 1] - st.v[a]) / d2) : Vec3(Vec3::Zero());
+            rolling_torque(pc, cf, c.geo.normal, sp.w[i] - w_seg, c.r_eff, pl.sg_rolling[p], history_dt);
+            torque += pl.sg_rolling[p];
+          }
+          pl.sg_force[p] = {cf.force, torque, t};
         }
       }
 

@@ -172,7 +172,7 @@ void PairLists::rebuild(SphereStore& spheres, StrawStore& straws, const LateralP
 
   scene.search(m_sphere_grid, m_segment_grid, m_seg_mid, m_found);
   transfer_sphere_history(spheres, spheres.rolling);
-  transfer_segment_history(spheres, straws);
+  transfer_segment_history(spheres, straws, spheres.rolling);
   build_reverse_indices(n, straws.segment_count());
   spheres.x_at_build = spheres.x;
   straws.x_at_build = straws.x;
@@ -227,22 +227,29 @@ void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling
 
 namespace {
 
-/// The tangential histories of a list's active pairs, keyed by stable ids and sorted, so that a
-/// new list can look each of its pairs up (pairs whose bodies keep their stable ids).
+/// The tangential (and rolling) histories of a list's active pairs, keyed by stable ids and
+/// sorted, so that a new list can look each of its pairs up (pairs whose bodies keep their
+/// stable ids).
 class KeyedHistory {
  public:
-  void add(std::uint64_t a, std::uint64_t b, const Vec3& shear) { m_entries.push_back({a, b, shear}); }
+  void add(std::uint64_t a, std::uint64_t b, const Vec3& shear, const Vec3& rolling = Vec3::Zero()) {
+    m_entries.push_back({a, b, shear, rolling});
+  }
   void sort() { std::sort(m_entries.begin(), m_entries.end()); }
-  /// For each new pair p (stable key key_of(p)), the history the old list left, or zero.
+  /// For each new pair p (stable key key_of(p)), the history the old list left, or zero;
+  /// `rolling` may be null (pairs without a rolling history).
   template <class KeyOf>
-  void carry_over(std::size_t pair_count, KeyOf key_of, std::vector<Vec3>& shear, std::vector<std::uint8_t>& active) const {
+  void carry_over(std::size_t pair_count, KeyOf key_of, std::vector<Vec3>& shear, std::vector<std::uint8_t>& active,
+                  std::vector<Vec3>* rolling = nullptr) const {
     shear.assign(pair_count, Vec3::Zero());
     active.assign(pair_count, 0);
+    if (rolling) rolling->assign(pair_count, Vec3::Zero());
     for (std::size_t p = 0; p < pair_count; ++p) {
       const auto [a, b] = key_of(p);
-      const auto it = std::lower_bound(m_entries.begin(), m_entries.end(), Entry{a, b, Vec3::Zero()});
+      const auto it = std::lower_bound(m_entries.begin(), m_entries.end(), Entry{a, b, Vec3::Zero(), Vec3::Zero()});
       if (it != m_entries.end() && it->a == a && it->b == b) {
         shear[p] = it->shear;
+        if (rolling) (*rolling)[p] = it->rolling;
         active[p] = 1;
       }
     }
@@ -251,7 +258,7 @@ class KeyedHistory {
  private:
   struct Entry {
     std::uint64_t a, b;
-    Vec3 shear;
+    Vec3 shear, rolling;
     bool operator<(const Entry& o) const { return a < o.a || (a == o.a && b < o.b); }
   };
   std::vector<Entry> m_entries;
@@ -259,13 +266,17 @@ class KeyedHistory {
 
 }  // namespace
 
-void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws) {
-  // Sphere–segment pairs, keyed (sphere id, segment key).
+void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling) {
+  // Sphere–segment pairs, keyed (sphere id, segment key), with their rolling history.
   KeyedHistory old;
   if (sg_start.size() == m_list_sphere_id.size() + 1) {
+    const bool had_rolling = rolling && sg_rolling.size() == sg_seg.size();
     for (std::size_t r = 0; r + 1 < sg_start.size(); ++r) {
       for (std::uint32_t p = sg_start[r]; p < sg_start[r + 1]; ++p) {
-        if (sg_active[p]) old.add(m_list_sphere_id[r], m_list_seg_key[sg_seg[p]], sg_shear[p]);
+        if (sg_active[p]) {
+          old.add(m_list_sphere_id[r], m_list_seg_key[sg_seg[p]], sg_shear[p],
+                  had_rolling ? sg_rolling[p] : Vec3(Vec3::Zero()));
+        }
       }
     }
   }
@@ -277,10 +288,11 @@ void PairLists::transfer_segment_history(const SphereStore& spheres, const Straw
   }
   old.carry_over(
       row.size(), [&](std::size_t p) { return std::pair<std::uint64_t, std::uint64_t>{spheres.id[row[p]], straws.seg_key[m_found.sg_seg[p]]}; },
-      m_new_shear, m_new_active);
+      m_new_shear, m_new_active, rolling ? &m_new_rolling : nullptr);
   sg_start.swap(m_found.sg_start);
   sg_seg.swap(m_found.sg_seg);
   sg_shear.swap(m_new_shear);
+  if (rolling) sg_rolling.swap(m_new_rolling);
   sg_active.swap(m_new_active);
   sg_force.resize(sg_seg.size());
 
@@ -339,7 +351,7 @@ std::size_t PairLists::memory_bytes() const {
   b += bytes_of(ss_start) + bytes_of(ss_j) + bytes_of(ss_rev_start) + bytes_of(ss_rev) + bytes_of(ss_shear);
   b += bytes_of(ss_rolling) + bytes_of(ss_active) + bytes_of(ss_force) + bytes_of(m_list_sphere_id);
   b += bytes_of(sg_start) + bytes_of(sg_seg) + bytes_of(sg_rev_start) + bytes_of(sg_rev) + bytes_of(sg_shear);
-  b += bytes_of(sg_active) + bytes_of(sg_force);
+  b += bytes_of(sg_rolling) + bytes_of(sg_active) + bytes_of(sg_force);
   b += bytes_of(gg_a) + bytes_of(gg_b) + bytes_of(gg_rev_start) + bytes_of(gg_rev) + bytes_of(gg_shear);
   b += bytes_of(gg_active) + bytes_of(gg_force) + bytes_of(m_list_seg_key);
   for (const auto* v : {&m_found.ss_start, &m_found.ss_j, &m_found.sg_start, &m_found.sg_seg, &m_found.gg_a, &m_found.gg_b}) {

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // The neighbour lists of the three pair types (half lists: each pair once), the tangential
-// history each pair carries, the per-pair force slots the contact pass fills, and the reverse
-// indices the gathers read. A rebuild lays the cell grids over the bodies, sorts the spheres by
-// cell, searches, and carries every active pair's history over to the new lists by stable ids
-// (sphere id, segment key), so a rebuild never changes a contact.
+// history each pair carries (and the rolling history of the pairs with a sphere, kept only when
+// some material pair has rolling resistance), the per-pair force slots the contact pass fills,
+// and the reverse indices the gathers read. A rebuild lays the cell grids over the bodies, sorts
+// the spheres by cell, searches, and carries every active pair's history over to the new lists
+// by stable ids (sphere id, segment key), so a rebuild never changes a contact.
 //
 // Layout: sphere–sphere pairs in rows by the first sphere (ss_start/ss_j), sphere–segment pairs
 // in rows by the sphere (sg_start/sg_seg), segment–segment pairs as a flat list (gg_a < gg_b).
@@ -27,7 +28,9 @@ struct SpherePairForce {
   Vec3 torque_i;
   double lever_ratio;
 };
-/// Force and torque on the sphere of a sphere–segment pair, and the segment's axis parameter.
+/// Force and torque on the sphere of a sphere–segment pair (the rolling torque included), and
+/// the segment's axis parameter. The segment gets −force by the lever rule; the torque has no
+/// counterpart on it (straw.hpp: nodes carry no rotation).
 struct SphereSegmentForce {
   Vec3 force;
   Vec3 torque;
@@ -71,7 +74,7 @@ class PairLists {
   std::vector<SpherePairForce> ss_force;
   // Sphere–segment.
   std::vector<std::uint32_t> sg_start, sg_seg, sg_rev_start, sg_rev;
-  std::vector<Vec3> sg_shear;
+  std::vector<Vec3> sg_shear, sg_rolling;  ///< tangential and rolling histories (rolling: only with rolling)
   std::vector<std::uint8_t> sg_active;
   std::vector<SphereSegmentForce> sg_force;
   // Segment–segment; gg_rev entries are 2·pair + side (side 1: the segment is gg_b).
@@ -87,7 +90,7 @@ class PairLists {
 
  private:
   void transfer_sphere_history(const SphereStore& spheres, bool rolling);
-  void transfer_segment_history(const SphereStore& spheres, const StrawStore& straws);
+  void transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling);
   void build_reverse_indices(std::size_t sphere_count, std::size_t segment_count);
 
   NeighbourGrid m_sphere_grid, m_segment_grid;

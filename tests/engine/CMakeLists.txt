@@ -10,6 +10,7 @@ set(_winnow_engine_tests
   determinism_test
   config_test
   damping_test
+  rolling_test
   bending_test_test
   stability_test
 )

@@ -14,6 +14,11 @@
 //     that point is (1 − t) v_i + t v_i+1, and the mass an impulse there sees is
 //     1/m = (1−t)²/m_i + t²/m_i+1. The moment of a tangential force about the segment axis has no
 //     node to act on and is lost (the chain cannot roll about its own axis).
+//   * Rolling resistance of a kernel on a segment (contact_law.hpp, rolling_torque) acts on the
+//     kernel against its rolling relative to the segment, whose angular velocity is that of its
+//     chord across the axis (d × ḋ / |d|²) and zero about it. The reaction −M_r on the segment
+//     has no node rotation to act on and is dropped, as the moment above: the resistance brakes
+//     the kernel but turns no straw, and angular momentum is not kept by it.
 //   * Joint ownership: a contact whose closest point is the far end (t = 1) of a segment whose
 //     end node is an interior joint is dropped, because the next segment has the same point at
 //     t = 0 (or a closer one) and takes it. So an obstacle touching a joint pushes once, not twice.
