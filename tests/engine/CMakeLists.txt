@@ -10,6 +10,8 @@ set(_winnow_engine_tests
   straw_support_test
   determinism_test
   config_test
+  damping_test
+  rolling_test
   bending_test_test
   bulk_density_test_test
   stability_test
