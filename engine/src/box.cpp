@@ -22,24 +22,46 @@ Box::Box(const BoxSettings& settings) : m_settings(settings) {
   if (settings.closed_top) m_walls.push_back({Vec3(0, 0, settings.height_m), Vec3(0, 0, -1), 5});
 }
 
+namespace {
+
+// The ramp r(τ) of config.hpp and its first two derivatives.
+struct Ramp {
+  double r = 1.0, dr = 0.0, ddr = 0.0;
+};
+Ramp ramp(const OscillationSettings& o, double tau) {
+  if (!(o.ramp_periods > 0.0) || !(o.frequency_hz > 0.0)) return {};
+  const double duration = o.ramp_periods / o.frequency_hz;
+  if (tau >= duration) return {};
+  if (tau <= 0.0) return {0.0, 0.0, 0.0};
+  const double k = std::numbers::pi / duration;
+  return {0.5 * (1.0 - std::cos(k * tau)), 0.5 * k * std::sin(k * tau), 0.5 * k * k * std::cos(k * tau)};
+}
+
+}  // namespace
+
 double Box::z_m(double t) const {
   const OscillationSettings& o = m_settings.oscillation;
   if (!o.enabled) return 0.0;
-  return o.amplitude_m * std::sin(2.0 * std::numbers::pi * o.frequency_hz * (t - m_t0) + o.phase_rad);
+  const double w = 2.0 * std::numbers::pi * o.frequency_hz;
+  return o.amplitude_m * ramp(o, t - m_t0).r * std::sin(w * (t - m_t0) + o.phase_rad);
 }
 
 double Box::velocity_m_per_s(double t) const {
   const OscillationSettings& o = m_settings.oscillation;
   if (!o.enabled) return 0.0;
   const double w = 2.0 * std::numbers::pi * o.frequency_hz;
-  return o.amplitude_m * w * std::cos(w * (t - m_t0) + o.phase_rad);
+  const double phase = w * (t - m_t0) + o.phase_rad;
+  const Ramp r = ramp(o, t - m_t0);
+  return o.amplitude_m * (r.dr * std::sin(phase) + r.r * w * std::cos(phase));
 }
 
 double Box::acceleration_m_per_s2(double t) const {
   const OscillationSettings& o = m_settings.oscillation;
   if (!o.enabled) return 0.0;
   const double w = 2.0 * std::numbers::pi * o.frequency_hz;
-  return -o.amplitude_m * w * w * std::sin(w * (t - m_t0) + o.phase_rad);
+  const double phase = w * (t - m_t0) + o.phase_rad;
+  const Ramp r = ramp(o, t - m_t0);
+  return o.amplitude_m * (r.ddr * std::sin(phase) + 2.0 * r.dr * w * std::cos(phase) - r.r * w * w * std::sin(phase));
 }
 
 void Box::set_oscillation(const OscillationSettings& oscillation, double t_now) {

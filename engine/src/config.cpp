@@ -319,6 +319,9 @@ std::vector<ConfigError> validate(const SimulationConfig& c) {
     add_error(errors, "box.oscillation.frequency_hz", o.frequency_hz, ">= 0");
   }
   if (!std::isfinite(o.phase_rad)) add_error(errors, "box.oscillation.phase_rad", o.phase_rad, "finite");
+  if (!(o.ramp_periods >= 0.0) || !std::isfinite(o.ramp_periods)) {
+    add_error(errors, "box.oscillation.ramp_periods", o.ramp_periods, ">= 0");
+  }
 
   double largest_extent = 0.0;  // largest cell a body needs, for the periodic check
   for (std::size_t i = 0; i < c.spheres.size(); ++i) {

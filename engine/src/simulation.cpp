@@ -178,6 +178,9 @@ void Simulation::set_oscillation(const OscillationSettings& oscillation) {
   if (!std::isfinite(oscillation.phase_rad)) {
     errors.push_back({"box.oscillation.phase_rad", detail::number_text(oscillation.phase_rad), "finite"});
   }
+  if (!(oscillation.ramp_periods >= 0.0) || !std::isfinite(oscillation.ramp_periods)) {
+    errors.push_back({"box.oscillation.ramp_periods", detail::number_text(oscillation.ramp_periods), ">= 0"});
+  }
   if (errors.empty()) {
     detail::CriticalStep worst{std::numeric_limits<double>::infinity(), ""};
     for (const StrawSpec& t : s.straws.templates) {
@@ -195,6 +198,7 @@ double Simulation::time_s() const { return m_state->time; }
 std::uint64_t Simulation::step_count() const { return m_state->steps; }
 double Simulation::dt_s() const { return m_state->dt; }
 double Simulation::box_z_m() const { return m_state->box.z_m(m_state->time); }
+double Simulation::box_velocity_m_per_s() const { return m_state->box.velocity_m_per_s(m_state->time); }
 double Simulation::kinetic_energy_j() const { return kinetic_energy(*m_state); }
 double Simulation::potential_energy_j() const {
   const SimulationState& s = *m_state;

@@ -337,6 +337,16 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
   return std::nullopt;
 }
 
+engine::OscillationSettings agitation_motion(const ExperimentSettings& s) {
+  engine::OscillationSettings oscillation;
+  oscillation.amplitude_m = s.amplitude_m;
+  oscillation.frequency_hz = s.frequency_hz;
+  oscillation.phase_rad = 0.0;
+  oscillation.ramp_periods = s.agitation_ramp_periods;
+  oscillation.enabled = true;
+  return oscillation;
+}
+
 engine::SimulationConfig initial_scene(const ValidExperiment& checked) {
   const ExperimentConfig& config = checked;
   const auto& s = config.settings;
@@ -389,12 +399,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   // 1–2. Fill (done above), settle with the box still, agitate.
   progress(Phase::filling, 0.0);
   advance(s.settle_s, Phase::settling);
-  engine::OscillationSettings oscillation;
-  oscillation.amplitude_m = s.amplitude_m;
-  oscillation.frequency_hz = s.frequency_hz;
-  oscillation.enabled = true;
-  sim.set_oscillation(oscillation);
-  const double oscillation_start_s = sim.time_s();
+  sim.set_oscillation(agitation_motion(s));
   advance(s.agitation_s, Phase::agitating);
   if (stop.stop_requested()) {
     result.cancelled = true;
@@ -407,8 +412,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   counter.set_release_time(release_time);
   for (auto& p : counter.straw_passed) p.t_s -= release_time;
   const double top = sim.highest_straw_point_m();
-  const double omega = 2.0 * std::numbers::pi * s.frequency_hz;
-  const double box_velocity = s.amplitude_m * omega * std::cos(omega * (release_time - oscillation_start_s));
+  const double box_velocity = sim.box_velocity_m_per_s();
   const auto grains = grain_release(config, std::isfinite(top) ? top : 0.0, box_velocity);
   for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
   result.grain_count = grains.size();

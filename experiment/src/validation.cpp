@@ -98,6 +98,14 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
   check.positive("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
   check.non_negative("settings.settle_s", s.settle_s);
   check.non_negative("settings.agitation_s", s.agitation_s);
+  if (!std::isfinite(s.agitation_ramp_periods) || !(s.agitation_ramp_periods == 0.0 || s.agitation_ramp_periods >= 0.5)) {
+    // A shorter ramp moves the box faster than the peak speed A·2πf that the time step allows for.
+    check.fail("settings.agitation_ramp_periods", s.agitation_ramp_periods, "0 (no ramp) or ≥ 0.5");
+  } else if (s.frequency_hz > 0.0 && s.agitation_ramp_periods / s.frequency_hz > s.agitation_s * (1.0 + 1e-9)) {
+    check.fail("settings.agitation_ramp_periods", s.agitation_ramp_periods,
+               "≤ settings.agitation_s · settings.frequency_hz (" + number_text(s.agitation_s * s.frequency_hz) +
+                   "): the ramp must end before the grain is released");
+  }
   check.positive("settings.duration_s", s.duration_s);
   check.in_range("settings.stop_fraction", s.stop_fraction, 0.0, 1.0, true);
   check.positive("settings.sample_interval_s", s.sample_interval_s);

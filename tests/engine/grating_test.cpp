@@ -2,6 +2,7 @@
 // The grating: a sphere smaller than the aperture falls through and is reported; a larger one
 // rests on the bars. Straw that falls through is reported too. Plus the box's motion.
 #include "scenes.hpp"
+#include "winnow/experiment/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -96,6 +97,89 @@ TEST(Box, OscillatesSinusoidally) {
   const double v0 = 0.05 * 2 * std::numbers::pi * 3.5 * std::cos(0.3);
   const double world_z = sim.snapshot().sphere_positions[0].z();
   EXPECT_NEAR(world_z, 0.05 + 0.05 * std::sin(0.3) + v0 * t - 0.5 * 9.81 * t * t, 1e-9);
+}
+
+// The box's position and velocity sampled every step across the switch from still to oscillating
+// at t_start (the agitation start of the experiment).
+struct BoxTrace {
+  std::vector<double> t, z, v;
+};
+BoxTrace trace_switch_on(const OscillationSettings& motion, double before_s, double after_s) {
+  SimulationConfig c = grating_box();
+  c.box.oscillation = motion;
+  c.box.oscillation.enabled = false;  // still at first, as while settling
+  c.spheres = {test::sphere({0.05, 0.05, 0.05})};
+  Simulation sim(c);
+  BoxTrace trace;
+  auto sample = [&] {
+    trace.t.push_back(sim.time_s());
+    trace.z.push_back(sim.box_z_m());
+    trace.v.push_back(sim.box_velocity_m_per_s());
+  };
+  sample();
+  while (sim.time_s() < before_s) sim.step(c.integration.dt_s), sample();
+  sim.set_oscillation(motion);
+  while (sim.time_s() < before_s + after_s) sim.step(c.integration.dt_s), sample();
+  return trace;
+}
+
+// Largest |Δż| and |Δz| between neighbouring samples, against the largest |z̈|·dt and |ż|·dt.
+struct Jumps {
+  double dv = 0.0, dz = 0.0, a_dt = 0.0, v_dt = 0.0;
+};
+Jumps jumps(const OscillationSettings& motion, const BoxTrace& trace) {
+  const double w = 2 * std::numbers::pi * motion.frequency_hz;
+  // Sup of |z̈| and |ż| of the ramped motion: A(ω² + 2ω|r'| + |r''|) and A(ω + |r'|).
+  const double k = motion.ramp_periods > 0 ? std::numbers::pi * motion.frequency_hz / motion.ramp_periods : 0.0;
+  const double a_max = motion.amplitude_m * (w * w + w * k + 0.5 * k * k);
+  const double v_max = motion.amplitude_m * (w + 0.5 * k);
+  Jumps j;
+  for (std::size_t i = 1; i < trace.t.size(); ++i) {
+    const double dt = trace.t[i] - trace.t[i - 1];
+    j.dv = std::max(j.dv, std::abs(trace.v[i] - trace.v[i - 1]));
+    j.dz = std::max(j.dz, std::abs(trace.z[i] - trace.z[i - 1]));
+    j.a_dt = std::max(j.a_dt, a_max * dt);
+    j.v_dt = std::max(j.v_dt, v_max * dt);
+  }
+  return j;
+}
+
+TEST(Box, AgitationStartsWithoutAVelocityJump) {
+  // The experiment's agitation (the small preset's motion: 50 mm at 3.5 Hz, its ramp).
+  const auto config = experiment::preset("small");
+  ASSERT_TRUE(config.has_value());
+  const OscillationSettings motion = experiment::agitation_motion(config->settings);
+  ASSERT_GT(motion.ramp_periods, 0.0);
+  const double ramp_s = motion.ramp_periods / motion.frequency_hz;
+  const BoxTrace trace = trace_switch_on(motion, 0.01, ramp_s + 0.3);
+  const Jumps j = jumps(motion, trace);
+  // No step larger than one dt of the motion's own acceleration (velocity) or speed (position).
+  EXPECT_LE(j.dv, j.a_dt);
+  EXPECT_LE(j.dz, j.v_dt);
+  EXPECT_LT(j.dv, 0.01 * motion.amplitude_m * 2 * std::numbers::pi * motion.frequency_hz);  // ≪ the old 1.1 m/s step
+  // After the ramp: z = A sin(2π f τ), ż = A 2πf cos(2π f τ), τ since the start.
+  const double w = 2 * std::numbers::pi * motion.frequency_hz;
+  // The switch happened at the first sample time ≥ 0.01 s; measure τ from there.
+  std::size_t start = 0;
+  while (trace.t[start] < 0.01) ++start;
+  std::size_t after = 0;
+  for (std::size_t i = start; i < trace.t.size(); ++i) {
+    const double tau = trace.t[i] - trace.t[start];
+    if (tau < ramp_s + 1e-9) continue;
+    ++after;
+    ASSERT_NEAR(trace.z[i], motion.amplitude_m * std::sin(w * tau), 1e-12) << "tau = " << tau;
+    ASSERT_NEAR(trace.v[i], motion.amplitude_m * w * std::cos(w * tau), 1e-10) << "tau = " << tau;
+  }
+  EXPECT_GT(after, 1000u);
+}
+
+TEST(Box, WithoutRampTheStartIsAVelocityStep) {
+  // ramp_periods = 0 is the old start: the box jumps to A·2πf at once, far more than one dt of
+  // acceleration gives; this is what the ramp removes.
+  OscillationSettings motion{0.05, 3.5, 0.0, true, 0.0};
+  const Jumps j = jumps(motion, trace_switch_on(motion, 0.01, 0.05));
+  EXPECT_GT(j.dv, 100 * j.a_dt);
+  EXPECT_NEAR(j.dv, 0.05 * 2 * std::numbers::pi * 3.5, 1e-3);
 }
 
 }  // namespace

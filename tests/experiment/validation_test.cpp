@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
 #include <type_traits>
 
 namespace winnow::experiment {
@@ -47,6 +49,24 @@ TEST(Validation, EveryProblemIsNamedAndNothingIsMade) {
     EXPECT_EQ(e.errors().size(), 2u);
   }
   EXPECT_THROW((void)validate(config).value(), engine::InvalidConfig);
+}
+
+// The only error of `config` names `field`; empty when there is none or several.
+std::string only_error_field(const ExperimentConfig& config) {
+  const Validation validation = validate(config);
+  return validation.errors().size() == 1 ? validation.errors()[0].field : std::string();
+}
+
+TEST(Validation, AgitationRampIsZeroOrHalfAPeriodAndEndsBeforeRelease) {
+  auto config = *preset("small");  // 0.4 s of agitation at 3.5 Hz: at most 1.4 periods of ramp
+  for (double ok : {0.0, 0.5, 1.0, 1.4}) {
+    config.settings.agitation_ramp_periods = ok;
+    EXPECT_TRUE(validate(config).ok()) << ok;
+  }
+  for (double bad : {-1.0, 0.2, 1.5, std::nan("")}) {
+    config.settings.agitation_ramp_periods = bad;
+    EXPECT_EQ(only_error_field(config), "settings.agitation_ramp_periods") << bad;
+  }
 }
 
 TEST(BodyCount, IsWhatTheExperimentBuilds) {

@@ -2,8 +2,9 @@
 #pragma once
 // The box in its own frame: footprint [0, Lx] × [0, Ly], the grating's bar tops at z = 0, a lid
 // at z = height when closed. The engine integrates in this frame; the box's vertical motion
-// z(t) = A sin(2π f (t − t0) + φ) enters as the inertial force −m z''(t) on every body
-// (a translating frame needs nothing else), and world positions are box positions + z(t).
+// z(t) = A r(t − t0) sin(2π f (t − t0) + φ) (r the amplitude ramp, OscillationSettings) enters as
+// the inertial force −m z''(t) on every body (a translating frame needs nothing else), and world
+// positions are box positions + z(t).
 //
 // Grating: bars of square cross-section w (top at z = 0, bottom at −w) running along x at
 // y = k·p and along y at x = k·p, pitch p = aperture + w, for integer k with the centre line

@@ -52,12 +52,19 @@ struct ContactSettings {
   }
 };
 
-/// Vertical sinusoidal motion of the whole box: z(t) = amplitude · sin(2π f t + phase).
+/// Vertical sinusoidal motion of the whole box, τ the time since the motion was switched on:
+///   z(τ) = A r(τ) sin(2π f τ + φ),  r(τ) = ½ (1 − cos(π τ / T)) for τ < T, 1 after,
+/// T = ramp_periods / f. The raised-cosine amplitude ramp starts the motion with z, ż and (for
+/// φ = 0) z̈ continuous, r' = 0 at both ends of the ramp, so no body sees a velocity step; after the
+/// ramp the motion is A sin(2π f τ + φ) exactly. ramp_periods = 0: full amplitude at once (a step
+/// of A·2πf in velocity). The ramp's peak speed exceeds A·2πf by at most √(1 + 1/(16 n²)) for
+/// n = ramp_periods ≥ 1 (3 % for one period), inside the time-step rule's 0.5 m/s margin.
 struct OscillationSettings {
   double amplitude_m = 0.050;
   double frequency_hz = 3.5;
   double phase_rad = 0.0;
   bool enabled = true;  ///< false: the box stands still (filling, settling)
+  double ramp_periods = 0.0;  ///< n, length of the amplitude ramp in periods of the motion (≥ 0)
 };
 
 /// Floor of the box: square apertures between bars of square cross-section. With

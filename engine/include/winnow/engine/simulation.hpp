@@ -69,7 +69,8 @@ class Simulation {
   std::vector<std::uint32_t> add_straws(std::span<const StrawSpec> straws);
 
   /// Switches the box motion (e.g. still while settling, oscillating while agitating).
-  /// The phase is relative to the current time: z = A sin(2π f (t − t_now) + phase).
+  /// The phase and the amplitude ramp are relative to the current time:
+  /// z = A r(t − t_now) sin(2π f (t − t_now) + phase) (OscillationSettings, config.hpp).
   /// Throws InvalidConfig (integration.dt_s) when the time step is too large for the impacts of
   /// the new motion (critical_time_step_s, config.hpp), or for a negative amplitude or frequency.
   void set_oscillation(const OscillationSettings& oscillation);
@@ -78,6 +79,7 @@ class Simulation {
   [[nodiscard]] std::uint64_t step_count() const;
   [[nodiscard]] double dt_s() const;
   [[nodiscard]] double box_z_m() const;
+  [[nodiscard]] double box_velocity_m_per_s() const;  ///< ż of the box now (world frame)
   [[nodiscard]] double kinetic_energy_j() const;
   [[nodiscard]] std::size_t sphere_count() const;  ///< still in the box
   [[nodiscard]] std::size_t straw_count() const;

@@ -63,7 +63,11 @@ struct ExperimentSettings {
   double straw_area_density_kg_per_m2 = 1.5;
   double grain_area_density_kg_per_m2 = 0.2;
   double settle_s = 0.5;           ///< box still, straw falls onto the grating
-  double agitation_s = 2.0;        ///< box oscillates before the grain is released
+  double agitation_s = 2.0;        ///< box oscillates before the grain is released (ramp included)
+  /// The amplitude ramp at the start of agitation, in periods of the motion (raised cosine,
+  /// engine::OscillationSettings): the box starts without a velocity jump. 0 = full amplitude at
+  /// once; else ≥ 0.5 and ending within agitation_s.
+  double agitation_ramp_periods = 1.0;
   double duration_s = 10.0;        ///< after release
   double stop_fraction = 0.99;
   double sample_interval_s = 0.01;
@@ -195,6 +199,10 @@ struct ExperimentResult {
 
 /// The engine's straw properties of a crop set (radius, wall, unit mass, moduli, damping).
 [[nodiscard]] engine::StrawProperties straw_properties(const CropParameters& crop);
+
+/// The box motion of the agitation phase: amplitude_m at frequency_hz, phase 0 at the start of
+/// agitation, with the amplitude ramp of agitation_ramp_periods.
+[[nodiscard]] engine::OscillationSettings agitation_motion(const ExperimentSettings& settings);
 
 /// The experiment's scene before settling: the box (still), the materials and the straw fill laid
 /// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.

@@ -58,6 +58,7 @@ void visit_fields(Settings& s, Visitor&& visit) {
   visit("grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
   visit("settle_s", s.settle_s);
   visit("agitation_s", s.agitation_s);
+  visit("agitation_ramp_periods", s.agitation_ramp_periods);
   visit("duration_s", s.duration_s);
   visit("stop_fraction", s.stop_fraction);
   visit("sample_interval_s", s.sample_interval_s);
