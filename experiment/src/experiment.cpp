@@ -329,7 +329,7 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
     c.settings.box_height_m = 0.20;
     c.settings.straw_area_density_kg_per_m2 = 0.5;
     c.settings.grain_area_density_kg_per_m2 = 0.6;
-    c.settings.settle_s = 0.2;
+    c.settings.settle_s = 1.0;  // the cap: this bed comes to rest after about 0.4 s
     c.settings.agitation_s = 0.4;
     c.settings.duration_s = 4.0;
     return c;
@@ -384,7 +384,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
 
   engine::Simulation sim(std::move(sim_config));
   PassCounter counter(0.0);
-  const double total_s = s.settle_s + s.agitation_s + s.duration_s;
+  double total_s = s.settle_s + s.agitation_s + s.duration_s;  // settle_s is the cap: updated below
   auto progress = [&](Phase phase, double separated) {
     observer.on_progress({phase, std::min(1.0, sim.time_s() / total_s), sim.time_s(), separated, sim.step_count()});
   };
@@ -396,9 +396,25 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
     }
   };
 
-  // 1–2. Fill (done above), settle with the box still, agitate.
+  // 1–2. Fill (done above), settle with the box still until the bed is at rest (or the cap),
+  // agitate. The energy is checked at the end of each sample interval, never at t = 0 (the fill
+  // is laid at rest).
   progress(Phase::filling, 0.0);
-  advance(s.settle_s, Phase::settling);
+  auto kinetic_energy_per_body = [&] {
+    const std::size_t bodies = sim.straw_node_positions().size() + sim.sphere_count();
+    return bodies > 0 ? sim.kinetic_energy_j() / static_cast<double>(bodies) : 0.0;
+  };
+  const auto settle_samples = static_cast<std::uint64_t>(std::llround(s.settle_s / s.sample_interval_s));
+  bool at_rest = false;
+  for (std::uint64_t i = 0; i < settle_samples && !at_rest && !stop.stop_requested(); ++i) {
+    sim.run(steps_per_sample, counter, stop);
+    progress(Phase::settling, 0.0);
+    at_rest = kinetic_energy_per_body() < s.settle_kinetic_energy_per_body_j;
+  }
+  result.settle_s = sim.time_s();
+  result.settle_capped = !at_rest;
+  result.settle_kinetic_energy_per_body_j = kinetic_energy_per_body();
+  total_s = result.settle_s + s.agitation_s + s.duration_s;
   sim.set_oscillation(agitation_motion(s));
   advance(s.agitation_s, Phase::agitating);
   if (stop.stop_requested()) {

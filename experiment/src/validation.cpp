@@ -97,6 +97,7 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
   check.positive("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
   check.positive("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
   check.non_negative("settings.settle_s", s.settle_s);
+  check.positive("settings.settle_kinetic_energy_per_body_j", s.settle_kinetic_energy_per_body_j);
   check.non_negative("settings.agitation_s", s.agitation_s);
   if (!std::isfinite(s.agitation_ramp_periods) || !(s.agitation_ramp_periods == 0.0 || s.agitation_ramp_periods >= 0.5)) {
     // A shorter ramp moves the box faster than the peak speed A·2πf that the time step allows for.

@@ -194,6 +194,27 @@ TEST(Experiment, CancelStopsTheRunAndSaysSo) {
   EXPECT_LT(static_cast<double>(r.steps) * r.dt_s, 0.2);
 }
 
+// Settling ends once the kinetic energy per body is below the threshold, or at the cap, and says
+// which. A null observer and the shortest agitation and record: only the settling matters here.
+TEST(Experiment, SettlingEndsWithTheBedAtRestOrReportsTheCap) {
+  auto config = *preset("small");
+  config.settings.agitation_s = 0.0;
+  config.settings.agitation_ramp_periods = 0.0;
+  config.settings.duration_s = config.settings.sample_interval_s;
+  ExperimentObserver quiet;
+  const auto rest = run_experiment(validate(config).value(), quiet);
+  EXPECT_FALSE(rest.settle_capped);
+  EXPECT_LT(rest.settle_kinetic_energy_per_body_j, config.settings.settle_kinetic_energy_per_body_j);
+  EXPECT_GT(rest.settle_s, 0.1);  // the fill falls first: well above the threshold meanwhile
+  EXPECT_LT(rest.settle_s, config.settings.settle_s);
+
+  config.settings.settle_s = 0.1;  // the cap, before the fill has landed
+  const auto capped = run_experiment(validate(config).value(), quiet);
+  EXPECT_TRUE(capped.settle_capped);
+  EXPECT_NEAR(capped.settle_s, 0.1, 1e-9);
+  EXPECT_GE(capped.settle_kinetic_energy_per_body_j, config.settings.settle_kinetic_energy_per_body_j);
+}
+
 // run_experiment takes only a ValidExperiment, which validate() makes only from a valid config.
 TEST(Experiment, InvalidConfigIsRejectedBeforeRunning) {
   auto config = *preset("small");

@@ -60,7 +60,7 @@ TEST(RequestMapping, SimulatedTimeLimitIsNamed) {
   limits.max_simulated_s = 1.0;
   const Resolution r = resolve_request({{"preset", "small"}}, no_sets, limits);
   EXPECT_FALSE(r.experiment.has_value());
-  EXPECT_TRUE(mentions(r.errors, "settings.duration_s: settle_s + agitation_s + duration_s = 4.6 s"));
+  EXPECT_TRUE(mentions(r.errors, "settings.duration_s: settle_s + agitation_s + duration_s = 5.4 s"));
 }
 
 // A Weibull curve sampled as the experiment samples it.

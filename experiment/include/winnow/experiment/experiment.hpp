@@ -62,7 +62,13 @@ struct ExperimentSettings {
   double frequency_hz = 3.5;
   double straw_area_density_kg_per_m2 = 1.5;
   double grain_area_density_kg_per_m2 = 0.2;
-  double settle_s = 0.5;           ///< box still, straw falls onto the grating
+  /// Settling, box still: the straw falls onto the grating until the bed is at rest, i.e. the
+  /// kinetic energy per body (straw nodes, box frame) at the end of a sample interval is below
+  /// settle_kinetic_energy_per_body_j, but for at most settle_s (the cap; the result says whether
+  /// it was reached).
+  double settle_s = 2.0;
+  /// 1e-10 J: a straw node (about 1e-5 kg) moving at about 4 mm/s, 5e-4 of its m g R.
+  double settle_kinetic_energy_per_body_j = 1.0e-10;
   double agitation_s = 2.0;        ///< box oscillates before the grain is released (ramp included)
   /// The amplitude ramp at the start of agitation, in periods of the motion (raised cosine,
   /// engine::OscillationSettings): the box starts without a velocity jump. 0 = full amplitude at
@@ -195,6 +201,9 @@ struct ExperimentResult {
   bool cancelled = false;
   std::uint64_t steps = 0;
   double dt_s = 0.0;
+  double settle_s = 0.0;                          ///< how long the settling took
+  bool settle_capped = false;                     ///< settle_s (the cap) reached before the bed was at rest
+  double settle_kinetic_energy_per_body_j = 0.0;  ///< at the end of settling
 };
 
 /// The engine's straw properties of a crop set (radius, wall, unit mass, moduli, damping).

@@ -57,6 +57,7 @@ void visit_fields(Settings& s, Visitor&& visit) {
   visit("straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
   visit("grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
   visit("settle_s", s.settle_s);
+  visit("settle_kinetic_energy_per_body_j", s.settle_kinetic_energy_per_body_j);
   visit("agitation_s", s.agitation_s);
   visit("agitation_ramp_periods", s.agitation_ramp_periods);
   visit("duration_s", s.duration_s);
