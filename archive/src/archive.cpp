@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <type_traits>
+#include <utility>
 #include <unistd.h>
 
 namespace winnow::archive {
@@ -58,6 +59,17 @@ std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
   object.openAttribute(name).read(H5::PredType::NATIVE_UINT64, &value);
   return value;
 }
+
+// The job group's attributes of the settling and the bed, by name: writing and reading walk this.
+constexpr std::pair<const char*, double JobRecord::*> bed_attributes[] = {
+    {"settle_s", &JobRecord::settle_s},
+    {"settle_kinetic_energy_per_body_j", &JobRecord::settle_kinetic_energy_per_body_j},
+    {"bed_height_m", &JobRecord::bed_height_m},
+    {"bed_solid_fraction", &JobRecord::bed_solid_fraction},
+    {"bed_kinetic_energy_j", &JobRecord::bed_kinetic_energy_j},
+    {"bed_mean_abs_cos_vertical", &JobRecord::bed_mean_abs_cos_vertical},
+    {"bed_box_z_m", &JobRecord::bed_box_z_m},
+};
 
 // The attributes of one model's fit, by name: writing and reading walk this one list.
 template <class Fit, class Visitor>
@@ -199,6 +211,8 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record) {
     put(job, "grain_count", record.grain_count);
     put(job, "straw_count", record.straw_count);
     put(job, "reached_stop_fraction", std::uint64_t{record.reached_stop_fraction ? 1u : 0u});
+    put(job, "settle_capped", std::uint64_t{record.settle_capped ? 1u : 0u});
+    for (const auto& [name, member] : bed_attributes) put(job, name, record.*member);
     write_pairs(job, "curve", record.t_s, record.fraction);
     write_pairs(job, "straw_passed", record.straw_passed_t_s, record.straw_passed_mass_kg);
     H5::Group fit = job.createGroup("fit");
@@ -274,6 +288,8 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.grain_count = get_u64(job, "grain_count");
     record.straw_count = get_u64(job, "straw_count");
     record.reached_stop_fraction = get_u64(job, "reached_stop_fraction") != 0;
+    record.settle_capped = get_u64(job, "settle_capped") != 0;
+    for (const auto& [name, member] : bed_attributes) record.*member = get_double(job, name);
     hsize_t rows = 0, columns = 0;
     auto curve = read_table(job, "curve", rows, columns);
     for (hsize_t i = 0; i < rows; ++i) {

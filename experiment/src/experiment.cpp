@@ -337,6 +337,55 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
   return std::nullopt;
 }
 
+BedState bed_state(const ExperimentConfig& config, std::span<const Vec3> node_positions,
+                   std::span<const Vec3> node_velocities, double box_z_m) {
+  const auto& c = config.crop;
+  const auto per_straw = static_cast<std::size_t>(c.straw_segments + 1);
+  const std::size_t straws = node_positions.size() / per_straw;
+  const double interior_mass = c.straw_unit_mass_kg_per_m * c.straw_length_m / c.straw_segments;
+  auto node_mass = [&](std::size_t j) {
+    const std::size_t k = j % per_straw;
+    return k == 0 || k + 1 == per_straw ? 0.5 * interior_mass : interior_mass;
+  };
+  BedState bed;
+  bed.box_z_m = box_z_m;
+  if (straws == 0) return bed;
+  // Mass-weighted 95 % quantile of the node heights.
+  std::vector<std::pair<double, double>> heights;  // (z, m)
+  heights.reserve(node_positions.size());
+  double total = 0.0;
+  for (std::size_t j = 0; j < straws * per_straw; ++j) {
+    heights.emplace_back(node_positions[j].z(), node_mass(j));
+    total += node_mass(j);
+  }
+  std::sort(heights.begin(), heights.end());
+  double below = 0.0, z95 = heights.back().first;
+  for (const auto& [z, m] : heights) {
+    below += m;
+    if (below >= 0.95 * total * (1.0 - 1e-12)) {
+      z95 = z;
+      break;
+    }
+  }
+  bed.height_m = z95 + c.straw_radius_m;
+  const double envelope = static_cast<double>(straws) * std::numbers::pi * c.straw_radius_m * c.straw_radius_m * c.straw_length_m;
+  bed.solid_fraction = bed.height_m > 0.0 ? 0.95 * envelope / (footprint_m2(config.settings) * bed.height_m) : 0.0;
+  for (std::size_t j = 0; j < straws * per_straw && j < node_velocities.size(); ++j) {
+    bed.kinetic_energy_j += 0.5 * node_mass(j) * node_velocities[j].squaredNorm();
+  }
+  double cos_sum = 0.0;
+  std::size_t segments = 0;
+  for (std::size_t i = 0; i < straws; ++i) {
+    for (std::size_t k = 0; k + 1 < per_straw; ++k) {
+      const Vec3 d = node_positions[i * per_straw + k + 1] - node_positions[i * per_straw + k];
+      const double length = d.norm();
+      if (length > 0.0) cos_sum += std::abs(d.z()) / length, ++segments;
+    }
+  }
+  bed.mean_abs_cos_vertical = segments > 0 ? cos_sum / static_cast<double>(segments) : 0.0;
+  return bed;
+}
+
 engine::OscillationSettings agitation_motion(const ExperimentSettings& s) {
   engine::OscillationSettings oscillation;
   oscillation.amplitude_m = s.amplitude_m;
@@ -427,6 +476,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   const double release_time = sim.time_s();
   counter.set_release_time(release_time);
   for (auto& p : counter.straw_passed) p.t_s -= release_time;
+  result.bed = bed_state(config, sim.straw_node_positions(), sim.straw_node_velocities(), sim.box_z_m());
   const double top = sim.highest_straw_point_m();
   const double box_velocity = sim.box_velocity_m_per_s();
   const auto grains = grain_release(config, std::isfinite(top) ? top : 0.0, box_velocity);

@@ -193,6 +193,14 @@ int run(const std::vector<std::string>& args) {
                   {"wall_s", wall_s},
                   {"steps_per_s", static_cast<double>(result.steps) / wall_s},
                   {"bodies_at_release", experiment::body_count(config).bodies()},
+                  {"settle_s", result.settle_s},
+                  {"settle_capped", result.settle_capped},
+                  {"settle_kinetic_energy_per_body_j", result.settle_kinetic_energy_per_body_j},
+                  {"bed_height_m", result.bed.height_m},
+                  {"bed_solid_fraction", result.bed.solid_fraction},
+                  {"bed_kinetic_energy_j", result.bed.kinetic_energy_j},
+                  {"bed_mean_abs_cos_vertical", result.bed.mean_abs_cos_vertical},
+                  {"bed_box_z_m", result.bed.box_z_m},
                   {"fit", fit_json(result)}};
   lines << summary.dump() << "\n";
 

@@ -136,6 +136,14 @@ RunOutcome run_job(const experiment::ValidExperiment& checked, JobSink& sink, st
   record.grain_count = result.grain_count;
   record.straw_count = result.straw_count;
   record.reached_stop_fraction = result.reached_stop_fraction;
+  record.settle_s = result.settle_s;
+  record.settle_capped = result.settle_capped;
+  record.settle_kinetic_energy_per_body_j = result.settle_kinetic_energy_per_body_j;
+  record.bed_height_m = result.bed.height_m;
+  record.bed_solid_fraction = result.bed.solid_fraction;
+  record.bed_kinetic_energy_j = result.bed.kinetic_energy_j;
+  record.bed_mean_abs_cos_vertical = result.bed.mean_abs_cos_vertical;
+  record.bed_box_z_m = result.bed.box_z_m;
   outcome.cancelled = result.cancelled;
   if (!outcome.cancelled) record.fit = fit_record(record.t_s, record.fraction);
   return outcome;

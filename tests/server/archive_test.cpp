@@ -52,6 +52,43 @@ TEST(Archive, KeepsTheWholeSummary) {
   fs::remove_all(dir);
 }
 
+TEST(Archive, KeepsTheSettlingAndTheBed) {
+  const fs::path dir = fresh_dir("bed");
+  archive::JobRecord written = curve_record("bed");
+  written.settle_s = 0.39;
+  written.settle_capped = true;
+  written.settle_kinetic_energy_per_body_j = 8.7e-11;
+  written.bed_height_m = 0.061;
+  written.bed_solid_fraction = 0.13;
+  written.bed_kinetic_energy_j = 2.5e-6;
+  written.bed_mean_abs_cos_vertical = 0.21;
+  written.bed_box_z_m = -0.031;
+  const archive::JobRecord read = archive::read_archive(archive::write_archive(dir, written));
+  EXPECT_EQ(read.settle_s, written.settle_s);
+  EXPECT_TRUE(read.settle_capped);
+  EXPECT_EQ(read.settle_kinetic_energy_per_body_j, written.settle_kinetic_energy_per_body_j);
+  EXPECT_EQ(read.bed_height_m, written.bed_height_m);
+  EXPECT_EQ(read.bed_solid_fraction, written.bed_solid_fraction);
+  EXPECT_EQ(read.bed_kinetic_energy_j, written.bed_kinetic_energy_j);
+  EXPECT_EQ(read.bed_mean_abs_cos_vertical, written.bed_mean_abs_cos_vertical);
+  EXPECT_EQ(read.bed_box_z_m, written.bed_box_z_m);
+  {  // an archive written before the bed was kept
+    H5::H5File h5(archive::archive_path(dir, "bed").string(), H5F_ACC_RDWR);
+    H5::Group job = h5.openGroup("/job/bed");
+    for (const char* name : {"settle_s", "settle_capped", "settle_kinetic_energy_per_body_j", "bed_height_m",
+                             "bed_solid_fraction", "bed_kinetic_energy_j", "bed_mean_abs_cos_vertical", "bed_box_z_m"}) {
+      job.removeAttr(name);
+    }
+  }
+  const archive::JobRecord older = archive::read_archive(archive::archive_path(dir, "bed"));
+  EXPECT_TRUE(std::isfinite(older.fit.a));
+  EXPECT_FALSE(older.settle_capped);
+  EXPECT_TRUE(std::isnan(older.settle_s));
+  EXPECT_TRUE(std::isnan(older.bed_height_m));
+  EXPECT_TRUE(std::isnan(older.bed_mean_abs_cos_vertical));
+  fs::remove_all(dir);
+}
+
 TEST(Archive, OlderArchiveHasNoLogisticFit) {
   const fs::path dir = fresh_dir("older");
   const fs::path file = archive::write_archive(dir, curve_record("older"));

@@ -2,7 +2,10 @@
 #pragma once
 // The HDF5 archive of one job (DESIGN §3.3), one file per job, `<dir>/<job id>.h5`:
 //   /job/{id}/            attributes: request, crop, settings (JSON), server_id, versions, seed,
-//                         accepted/started/finished (ISO 8601 UTC), wall_s, steps, dt_s, …
+//                         accepted/started/finished (ISO 8601 UTC), wall_s, steps, dt_s, …,
+//                         the settling (settle_s, settle_capped, settle_kinetic_energy_per_body_j)
+//                         and the bed at release (bed_height_m, bed_solid_fraction,
+//                         bed_kinetic_energy_j, bed_mean_abs_cos_vertical, bed_box_z_m)
 //     curve               (n × 2) float64: t [s], S [-]     chunked, shuffle + deflate
 //     fit                 group, attributes: model, a, b, a_stderr, b_stderr, r2, rmse,
 //                         t50_fit, t80_fit, t90_fit, converged, message (the Weibull fit), and
@@ -19,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -71,6 +75,17 @@ struct JobRecord {
   double straw_mass_kg = 0.0;
   std::uint64_t grain_count = 0, straw_count = 0;
   bool reached_stop_fraction = false;
+  // The settling and the bed at release (experiment::ExperimentResult, BedState); an archive
+  // written before they were kept reads back NaN and settle_capped = false.
+  static constexpr double not_recorded = std::numeric_limits<double>::quiet_NaN();
+  double settle_s = not_recorded;
+  bool settle_capped = false;
+  double settle_kinetic_energy_per_body_j = not_recorded;
+  double bed_height_m = not_recorded;
+  double bed_solid_fraction = not_recorded;
+  double bed_kinetic_energy_j = not_recorded;
+  double bed_mean_abs_cos_vertical = not_recorded;
+  double bed_box_z_m = not_recorded;
   std::vector<double> t_s, fraction;
   std::vector<double> straw_passed_t_s, straw_passed_mass_kg;
   FitRecord fit;

@@ -190,6 +190,30 @@ class ExperimentObserver {
   virtual void on_snapshot(const engine::Snapshot& /*snapshot*/) {}
 };
 
+/// The straw bed as the grain meets it (at release). Masses are the engine's lumped node masses
+/// (ML·l on an interior node, half on an end node, l = L / segments), positions in the box frame
+/// (bar tops of the grating at z = 0).
+struct BedState {
+  /// h = z₉₅ + R: z₉₅ the smallest node height with at least 95 % of the straw mass at or below it,
+  /// plus the straw radius (the top of the straw there; one layer lying on the grating is 2R).
+  /// Above the grating's bar tops; the world height of that level is height_m + box_z_m.
+  double height_m = 0.0;
+  /// φ = 0.95 · N π R² L / (A h): the straw's envelope volume (tube with its lumen) below the
+  /// bed height over the box volume below it, A the footprint, N the straws in the box.
+  double solid_fraction = 0.0;
+  /// Σ ½ m v² over the straw nodes, v relative to the box [J].
+  double kinetic_energy_j = 0.0;
+  /// ⟨|cos θ|⟩ over the segments, θ the angle between a segment's axis and the vertical:
+  /// 0 for straw lying flat, 1/2 for an isotropic tangle, 1 for straw standing upright.
+  double mean_abs_cos_vertical = 0.0;
+  double box_z_m = 0.0;  ///< box displacement at that instant (world = box frame + this)
+};
+
+/// The bed state of straw nodes (box frame, straw after straw, each with segments + 1 nodes) and
+/// their velocities relative to the box.
+[[nodiscard]] BedState bed_state(const ExperimentConfig& config, std::span<const engine::Vec3> node_positions,
+                                 std::span<const engine::Vec3> node_velocities, double box_z_m);
+
 struct ExperimentResult {
   std::vector<CurvePoint> curve;       ///< S sampled every sample_interval_s from t = 0
   std::vector<StrawPass> straw_passed;
@@ -204,6 +228,7 @@ struct ExperimentResult {
   double settle_s = 0.0;                          ///< how long the settling took
   bool settle_capped = false;                     ///< settle_s (the cap) reached before the bed was at rest
   double settle_kinetic_energy_per_body_j = 0.0;  ///< at the end of settling
+  BedState bed;                                   ///< at release, before the grain is added
 };
 
 /// The engine's straw properties of a crop set (radius, wall, unit mass, moduli, damping).
