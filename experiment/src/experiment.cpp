@@ -22,9 +22,11 @@ using engine::Vec3;
 // Straws are laid in horizontal layers this far apart (centre to centre, as a multiple of 2R):
 // a small gap so that no two straws overlap when placed.
 constexpr double layer_spacing_factor = 1.1;
-// Fraction of a layer's area that random placement fills before it gives up (random sequential
-// adsorption of needles jams well below close packing).
-constexpr double layer_fill_fraction = 0.35;
+// A layer is full after this many failed random placements in a row (random sequential adsorption
+// of needles jams well below close packing: measured, the layers hold 9–25 % of their area, 14 %
+// for the default crop and box, 20 % for the small preset, so fill_height_m lays the fill itself
+// rather than estimating it).
+constexpr int attempts_per_straw = 200;
 
 engine::PairProperties pair(double friction, double restitution, double rolling = 0.0) {
   return {friction, restitution, rolling};
@@ -125,7 +127,6 @@ std::vector<engine::StrawSpec> fill_straws(const ExperimentConfig& config, std::
   std::vector<engine::StrawSpec> straws;
   std::vector<PlacedStraw> layer, previous;
   double z = c.straw_radius_m * 1.05;
-  constexpr int attempts_per_straw = 200;
   int failures = 0;
   while (straws.size() < count) {
     const double azimuth = 2.0 * std::numbers::pi * unit(rng);
@@ -252,11 +253,24 @@ double min_grain_radius_m(const CropParameters& c) {
 }
 
 double fill_height_m(const ExperimentConfig& config) {
-  const auto& c = config.crop;
-  const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
-  const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
-  const double layers = std::ceil(static_cast<double>(body_count(config).straws) / per_layer);
-  return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
+  // The fill initial_scene lays (same seed, same stream): its highest point, exactly.
+  std::mt19937_64 rng(config.settings.seed);
+  double top = 0.0;
+  for (const auto& straw : fill_straws(config, body_count(config).straws, rng)) {
+    for (const Vec3& node : straw.nodes) top = std::max(top, node.z());
+  }
+  return top + config.crop.straw_radius_m;
+}
+
+double grain_layer_height_m(const ExperimentConfig& config) {
+  // As grain_layer lays it: the lowest centre 1.1 r_max above the straw, one pitch per level.
+  const auto& s = config.settings;
+  const double r_max = max_grain_radius_m(config.crop);
+  const double pitch = 2.0 * r_max * 1.15;
+  const auto nx = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_x_m - 2.0 * r_max) / pitch));
+  const auto ny = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_y_m - 2.0 * r_max) / pitch));
+  const std::size_t levels = (body_count(config).kernels + nx * ny - 1) / (nx * ny);
+  return 1.1 * r_max + static_cast<double>(levels > 0 ? levels - 1 : 0) * pitch + r_max;
 }
 
 double largest_stable_dt_s(const ExperimentConfig& config) {
@@ -312,7 +326,7 @@ bool from_string(std::string_view name, engine::NormalModel& out) {
 std::vector<std::string> preset_names() { return {"default", "small"}; }
 
 std::optional<ExperimentConfig> preset(std::string_view name) {
-  if (name == "default") return ExperimentConfig{};
+  if (name == "default") return ExperimentConfig{};  // box_height_m 0.50: the fill stands 0.46–0.48 m
   if (name == "small") {
     // A 0.1 m box with shorter, coarser straw (3 segments of 27 mm), a thinner bed, softer contacts
     // (E = 1e7 Pa, the soft end of DEM practice) and a shorter run: the same experiment at a size

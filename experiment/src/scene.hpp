@@ -13,8 +13,11 @@ namespace winnow::experiment::detail {
 /// The kernel radius range of the spread (normal: truncated at ±3σ).
 [[nodiscard]] double max_grain_radius_m(const CropParameters& c);
 [[nodiscard]] double min_grain_radius_m(const CropParameters& c);
-/// Estimated height of the loose straw fill before it settles (layers of randomly laid straws).
+/// Height of the loose straw fill as initial_scene lays it (its highest point, node + R): the
+/// fill itself is laid (tens of milliseconds for the presets), nothing is estimated.
 [[nodiscard]] double fill_height_m(const ExperimentConfig& config);
+/// Height of the grain layer grain_release lays above the highest straw point.
+[[nodiscard]] double grain_layer_height_m(const ExperimentConfig& config);
 /// dt_safety_factor × the engine's critical step on a representative scene (one straw, one
 /// kernel of the smallest radius): the largest dt_s the experiment accepts and the one it chooses.
 [[nodiscard]] double largest_stable_dt_s(const ExperimentConfig& config);

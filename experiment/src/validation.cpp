@@ -146,10 +146,13 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
                "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
   }
   if (!errors.empty()) return errors;
-  const double height_needed = 2.0 * fill_height_m(config);  // room above the fill for the grain and the throw
-  if (s.box_height_m < height_needed) {
+  // The straw fill as laid (measured by laying it) and the grain layer above it start inside the
+  // box. The box is open at the top (no lid), so the throw of the agitation needs no room.
+  const double fill = fill_height_m(config), grain = grain_layer_height_m(config);
+  if (s.box_height_m < fill + grain) {
     check.fail("settings.box_height_m", s.box_height_m,
-               "≥ " + number_text(height_needed) + " m (twice the height of the loose straw fill)");
+               "≥ " + number_text(fill + grain) + " m: the straw fill as laid stands " + number_text(fill) +
+                   " m and the grain layer above it " + number_text(grain) + " m");
   }
 
   // The engine's time-step limit on a representative scene, under our field's name.

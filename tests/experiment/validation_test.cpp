@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -67,6 +68,30 @@ TEST(Validation, AgitationRampIsZeroOrHalfAPeriodAndEndsBeforeRelease) {
     config.settings.agitation_ramp_periods = bad;
     EXPECT_EQ(only_error_field(config), "settings.agitation_ramp_periods") << bad;
   }
+}
+
+TEST(Validation, BoxLowerThanTheRealFillIsRejected) {
+  // The fill as initial_scene lays it, measured here: its highest point, plus the grain layer
+  // (133 kernels of r = 2 mm fit in one lattice level of the 0.1 m box: 1.1 r + r above the straw).
+  auto config = *preset("small");
+  const engine::SimulationConfig scene = initial_scene(validate(config).value());
+  double top = 0.0;
+  for (const auto& straw : scene.straws) {
+    for (const auto& node : straw.nodes) top = std::max(top, node.z());
+  }
+  const double needed = top + config.crop.straw_radius_m + 2.1 * config.crop.grain_radius_m;
+  EXPECT_GT(needed, 0.09);  // the small fill stands about 0.1 m, far above a 35 %-coverage estimate (0.06 m)
+  config.settings.box_height_m = needed + 1e-4;
+  EXPECT_TRUE(validate(config).ok());
+  config.settings.box_height_m = needed - 1e-4;
+  const Validation low = validate(config);
+  ASSERT_EQ(low.errors().size(), 1u);
+  EXPECT_EQ(low.errors()[0].field, "settings.box_height_m");
+  EXPECT_NE(low.errors()[0].message().find("the straw fill as laid stands"), std::string::npos) << low.errors()[0].message();
+  // The default fill stands 0.46–0.48 m: the old 0.40 m box is too low.
+  auto full = *preset("default");
+  full.settings.box_height_m = 0.40;
+  EXPECT_EQ(only_error_field(full), "settings.box_height_m");
 }
 
 TEST(BodyCount, IsWhatTheExperimentBuilds) {

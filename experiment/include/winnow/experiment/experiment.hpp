@@ -54,7 +54,7 @@ struct CropParameters {
 struct ExperimentSettings {
   double box_length_x_m = 0.30;
   double box_length_y_m = 0.30;
-  double box_height_m = 0.40;
+  double box_height_m = 0.50;  ///< ≥ the straw fill as laid plus the grain layer (validate())
   engine::LateralBoundary lateral = engine::LateralBoundary::walls;
   double aperture_m = 0.012;
   double bar_width_m = 0.003;
