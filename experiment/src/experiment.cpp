@@ -22,9 +22,11 @@ using engine::Vec3;
 // Straws are laid in horizontal layers this far apart (centre to centre, as a multiple of 2R):
 // a small gap so that no two straws overlap when placed.
 constexpr double layer_spacing_factor = 1.1;
-// Fraction of a layer's area that random placement fills before it gives up (random sequential
-// adsorption of needles jams well below close packing).
-constexpr double layer_fill_fraction = 0.35;
+// A layer is full after this many failed random placements in a row (random sequential adsorption
+// of needles jams well below close packing: measured, the layers hold 9–25 % of their area, 14 %
+// for the default crop and box, 20 % for the small preset, so fill_height_m lays the fill itself
+// rather than estimating it).
+constexpr int attempts_per_straw = 200;
 
 engine::PairProperties pair(double friction, double restitution, double rolling = 0.0) {
   return {friction, restitution, rolling};
@@ -126,7 +128,6 @@ std::vector<engine::StrawSpec> fill_straws(const ExperimentConfig& config, std::
   std::vector<engine::StrawSpec> straws;
   std::vector<PlacedStraw> layer, previous;
   double z = c.straw_radius_m * 1.05;
-  constexpr int attempts_per_straw = 200;
   int failures = 0;
   while (straws.size() < count) {
     const double azimuth = 2.0 * std::numbers::pi * unit(rng);
@@ -253,11 +254,24 @@ double min_grain_radius_m(const CropParameters& c) {
 }
 
 double fill_height_m(const ExperimentConfig& config) {
-  const auto& c = config.crop;
-  const double straw_area = 2.0 * c.straw_radius_m * c.straw_length_m;
-  const double per_layer = std::max(1.0, layer_fill_fraction * footprint_m2(config.settings) / straw_area);
-  const double layers = std::ceil(static_cast<double>(body_count(config).straws) / per_layer);
-  return layers * layer_spacing_factor * 2.0 * c.straw_radius_m;
+  // The fill initial_scene lays (same seed, same stream): its highest point, exactly.
+  std::mt19937_64 rng(config.settings.seed);
+  double top = 0.0;
+  for (const auto& straw : fill_straws(config, body_count(config).straws, rng)) {
+    for (const Vec3& node : straw.nodes) top = std::max(top, node.z());
+  }
+  return top + config.crop.straw_radius_m;
+}
+
+double grain_layer_height_m(const ExperimentConfig& config) {
+  // As grain_layer lays it: the lowest centre 1.1 r_max above the straw, one pitch per level.
+  const auto& s = config.settings;
+  const double r_max = max_grain_radius_m(config.crop);
+  const double pitch = 2.0 * r_max * 1.15;
+  const auto nx = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_x_m - 2.0 * r_max) / pitch));
+  const auto ny = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_y_m - 2.0 * r_max) / pitch));
+  const std::size_t levels = (body_count(config).kernels + nx * ny - 1) / (nx * ny);
+  return 1.1 * r_max + static_cast<double>(levels > 0 ? levels - 1 : 0) * pitch + r_max;
 }
 
 double largest_stable_dt_s(const ExperimentConfig& config) {
@@ -319,7 +333,7 @@ bool from_string(std::string_view name, engine::DampingModel& out) {
 std::vector<std::string> preset_names() { return {"default", "small"}; }
 
 std::optional<ExperimentConfig> preset(std::string_view name) {
-  if (name == "default") return ExperimentConfig{};
+  if (name == "default") return ExperimentConfig{};  // box_height_m 0.50: the fill stands 0.46–0.48 m
   if (name == "small") {
     // A 0.1 m box with shorter, coarser straw (3 segments of 27 mm), a thinner bed, softer contacts
     // (E = 1e7 Pa, the soft end of DEM practice) and a shorter run: the same experiment at a size
@@ -336,12 +350,71 @@ std::optional<ExperimentConfig> preset(std::string_view name) {
     c.settings.box_height_m = 0.20;
     c.settings.straw_area_density_kg_per_m2 = 0.5;
     c.settings.grain_area_density_kg_per_m2 = 0.6;
-    c.settings.settle_s = 0.2;
+    c.settings.settle_s = 1.0;  // the cap: this bed comes to rest after about 0.4 s
     c.settings.agitation_s = 0.4;
     c.settings.duration_s = 4.0;
     return c;
   }
   return std::nullopt;
+}
+
+BedState bed_state(const ExperimentConfig& config, std::span<const Vec3> node_positions,
+                   std::span<const Vec3> node_velocities, double box_z_m) {
+  const auto& c = config.crop;
+  const auto per_straw = static_cast<std::size_t>(c.straw_segments + 1);
+  const std::size_t straws = node_positions.size() / per_straw;
+  const double interior_mass = c.straw_unit_mass_kg_per_m * c.straw_length_m / c.straw_segments;
+  auto node_mass = [&](std::size_t j) {
+    const std::size_t k = j % per_straw;
+    return k == 0 || k + 1 == per_straw ? 0.5 * interior_mass : interior_mass;
+  };
+  BedState bed;
+  bed.box_z_m = box_z_m;
+  if (straws == 0) return bed;
+  // Mass-weighted 95 % quantile of the node heights.
+  std::vector<std::pair<double, double>> heights;  // (z, m)
+  heights.reserve(node_positions.size());
+  double total = 0.0;
+  for (std::size_t j = 0; j < straws * per_straw; ++j) {
+    heights.emplace_back(node_positions[j].z(), node_mass(j));
+    total += node_mass(j);
+  }
+  std::sort(heights.begin(), heights.end());
+  double below = 0.0, z95 = heights.back().first;
+  for (const auto& [z, m] : heights) {
+    below += m;
+    if (below >= 0.95 * total * (1.0 - 1e-12)) {
+      z95 = z;
+      break;
+    }
+  }
+  bed.height_m = z95 + c.straw_radius_m;
+  const double envelope = static_cast<double>(straws) * std::numbers::pi * c.straw_radius_m * c.straw_radius_m * c.straw_length_m;
+  bed.solid_fraction = bed.height_m > 0.0 ? 0.95 * envelope / (footprint_m2(config.settings) * bed.height_m) : 0.0;
+  for (std::size_t j = 0; j < straws * per_straw && j < node_velocities.size(); ++j) {
+    bed.kinetic_energy_j += 0.5 * node_mass(j) * node_velocities[j].squaredNorm();
+  }
+  double cos_sum = 0.0;
+  std::size_t segments = 0;
+  for (std::size_t i = 0; i < straws; ++i) {
+    for (std::size_t k = 0; k + 1 < per_straw; ++k) {
+      const Vec3 d = node_positions[i * per_straw + k + 1] - node_positions[i * per_straw + k];
+      const double length = d.norm();
+      if (length > 0.0) cos_sum += std::abs(d.z()) / length, ++segments;
+    }
+  }
+  bed.mean_abs_cos_vertical = segments > 0 ? cos_sum / static_cast<double>(segments) : 0.0;
+  return bed;
+}
+
+engine::OscillationSettings agitation_motion(const ExperimentSettings& s) {
+  engine::OscillationSettings oscillation;
+  oscillation.amplitude_m = s.amplitude_m;
+  oscillation.frequency_hz = s.frequency_hz;
+  oscillation.phase_rad = 0.0;
+  oscillation.ramp_periods = s.agitation_ramp_periods;
+  oscillation.enabled = true;
+  return oscillation;
 }
 
 engine::SimulationConfig initial_scene(const ValidExperiment& checked) {
@@ -381,7 +454,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
 
   engine::Simulation sim(std::move(sim_config));
   PassCounter counter(0.0);
-  const double total_s = s.settle_s + s.agitation_s + s.duration_s;
+  double total_s = s.settle_s + s.agitation_s + s.duration_s;  // settle_s is the cap: updated below
   auto progress = [&](Phase phase, double separated) {
     observer.on_progress({phase, std::min(1.0, sim.time_s() / total_s), sim.time_s(), separated, sim.step_count()});
   };
@@ -393,15 +466,26 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
     }
   };
 
-  // 1–2. Fill (done above), settle with the box still, agitate.
+  // 1–2. Fill (done above), settle with the box still until the bed is at rest (or the cap),
+  // agitate. The energy is checked at the end of each sample interval, never at t = 0 (the fill
+  // is laid at rest).
   progress(Phase::filling, 0.0);
-  advance(s.settle_s, Phase::settling);
-  engine::OscillationSettings oscillation;
-  oscillation.amplitude_m = s.amplitude_m;
-  oscillation.frequency_hz = s.frequency_hz;
-  oscillation.enabled = true;
-  sim.set_oscillation(oscillation);
-  const double oscillation_start_s = sim.time_s();
+  auto kinetic_energy_per_body = [&] {
+    const std::size_t bodies = sim.straw_node_positions().size() + sim.sphere_count();
+    return bodies > 0 ? sim.kinetic_energy_j() / static_cast<double>(bodies) : 0.0;
+  };
+  const auto settle_samples = static_cast<std::uint64_t>(std::llround(s.settle_s / s.sample_interval_s));
+  bool at_rest = false;
+  for (std::uint64_t i = 0; i < settle_samples && !at_rest && !stop.stop_requested(); ++i) {
+    sim.run(steps_per_sample, counter, stop);
+    progress(Phase::settling, 0.0);
+    at_rest = kinetic_energy_per_body() < s.settle_kinetic_energy_per_body_j;
+  }
+  result.settle_s = sim.time_s();
+  result.settle_capped = !at_rest;
+  result.settle_kinetic_energy_per_body_j = kinetic_energy_per_body();
+  total_s = result.settle_s + s.agitation_s + s.duration_s;
+  sim.set_oscillation(agitation_motion(s));
   advance(s.agitation_s, Phase::agitating);
   if (stop.stop_requested()) {
     result.cancelled = true;
@@ -413,9 +497,9 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   const double release_time = sim.time_s();
   counter.set_release_time(release_time);
   for (auto& p : counter.straw_passed) p.t_s -= release_time;
+  result.bed = bed_state(config, sim.straw_node_positions(), sim.straw_node_velocities(), sim.box_z_m());
   const double top = sim.highest_straw_point_m();
-  const double omega = 2.0 * std::numbers::pi * s.frequency_hz;
-  const double box_velocity = s.amplitude_m * omega * std::cos(omega * (release_time - oscillation_start_s));
+  const double box_velocity = sim.box_velocity_m_per_s();
   const auto grains = grain_release(config, std::isfinite(top) ? top : 0.0, box_velocity);
   for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
   result.grain_count = grains.size();

@@ -97,7 +97,16 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
   check.positive("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
   check.positive("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2);
   check.non_negative("settings.settle_s", s.settle_s);
+  check.positive("settings.settle_kinetic_energy_per_body_j", s.settle_kinetic_energy_per_body_j);
   check.non_negative("settings.agitation_s", s.agitation_s);
+  if (!std::isfinite(s.agitation_ramp_periods) || !(s.agitation_ramp_periods == 0.0 || s.agitation_ramp_periods >= 0.5)) {
+    // A shorter ramp moves the box faster than the peak speed A·2πf that the time step allows for.
+    check.fail("settings.agitation_ramp_periods", s.agitation_ramp_periods, "0 (no ramp) or ≥ 0.5");
+  } else if (s.frequency_hz > 0.0 && s.agitation_ramp_periods / s.frequency_hz > s.agitation_s * (1.0 + 1e-9)) {
+    check.fail("settings.agitation_ramp_periods", s.agitation_ramp_periods,
+               "≤ settings.agitation_s · settings.frequency_hz (" + number_text(s.agitation_s * s.frequency_hz) +
+                   "): the ramp must end before the grain is released");
+  }
   check.positive("settings.duration_s", s.duration_s);
   check.in_range("settings.stop_fraction", s.stop_fraction, 0.0, 1.0, true);
   check.positive("settings.sample_interval_s", s.sample_interval_s);
@@ -145,10 +154,13 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
                "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
   }
   if (!errors.empty()) return errors;
-  const double height_needed = 2.0 * fill_height_m(config);  // room above the fill for the grain and the throw
-  if (s.box_height_m < height_needed) {
+  // The straw fill as laid (measured by laying it) and the grain layer above it start inside the
+  // box. The box is open at the top (no lid), so the throw of the agitation needs no room.
+  const double fill = fill_height_m(config), grain = grain_layer_height_m(config);
+  if (s.box_height_m < fill + grain) {
     check.fail("settings.box_height_m", s.box_height_m,
-               "≥ " + number_text(height_needed) + " m (twice the height of the loose straw fill)");
+               "≥ " + number_text(fill + grain) + " m: the straw fill as laid stands " + number_text(fill) +
+                   " m and the grain layer above it " + number_text(grain) + " m");
   }
 
   // The engine's time-step limit on a representative scene, under our field's name.

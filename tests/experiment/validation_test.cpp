@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <string>
 #include <type_traits>
 
 namespace winnow::experiment {
@@ -47,6 +50,48 @@ TEST(Validation, EveryProblemIsNamedAndNothingIsMade) {
     EXPECT_EQ(e.errors().size(), 2u);
   }
   EXPECT_THROW((void)validate(config).value(), engine::InvalidConfig);
+}
+
+// The only error of `config` names `field`; empty when there is none or several.
+std::string only_error_field(const ExperimentConfig& config) {
+  const Validation validation = validate(config);
+  return validation.errors().size() == 1 ? validation.errors()[0].field : std::string();
+}
+
+TEST(Validation, AgitationRampIsZeroOrHalfAPeriodAndEndsBeforeRelease) {
+  auto config = *preset("small");  // 0.4 s of agitation at 3.5 Hz: at most 1.4 periods of ramp
+  for (double ok : {0.0, 0.5, 1.0, 1.4}) {
+    config.settings.agitation_ramp_periods = ok;
+    EXPECT_TRUE(validate(config).ok()) << ok;
+  }
+  for (double bad : {-1.0, 0.2, 1.5, std::nan("")}) {
+    config.settings.agitation_ramp_periods = bad;
+    EXPECT_EQ(only_error_field(config), "settings.agitation_ramp_periods") << bad;
+  }
+}
+
+TEST(Validation, BoxLowerThanTheRealFillIsRejected) {
+  // The fill as initial_scene lays it, measured here: its highest point, plus the grain layer
+  // (133 kernels of r = 2 mm fit in one lattice level of the 0.1 m box: 1.1 r + r above the straw).
+  auto config = *preset("small");
+  const engine::SimulationConfig scene = initial_scene(validate(config).value());
+  double top = 0.0;
+  for (const auto& straw : scene.straws) {
+    for (const auto& node : straw.nodes) top = std::max(top, node.z());
+  }
+  const double needed = top + config.crop.straw_radius_m + 2.1 * config.crop.grain_radius_m;
+  EXPECT_GT(needed, 0.09);  // the small fill stands about 0.1 m, far above a 35 %-coverage estimate (0.06 m)
+  config.settings.box_height_m = needed + 1e-4;
+  EXPECT_TRUE(validate(config).ok());
+  config.settings.box_height_m = needed - 1e-4;
+  const Validation low = validate(config);
+  ASSERT_EQ(low.errors().size(), 1u);
+  EXPECT_EQ(low.errors()[0].field, "settings.box_height_m");
+  EXPECT_NE(low.errors()[0].message().find("the straw fill as laid stands"), std::string::npos) << low.errors()[0].message();
+  // The default fill stands 0.46–0.48 m: the old 0.40 m box is too low.
+  auto full = *preset("default");
+  full.settings.box_height_m = 0.40;
+  EXPECT_EQ(only_error_field(full), "settings.box_height_m");
 }
 
 TEST(BodyCount, IsWhatTheExperimentBuilds) {

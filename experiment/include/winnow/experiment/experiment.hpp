@@ -54,7 +54,7 @@ struct CropParameters {
 struct ExperimentSettings {
   double box_length_x_m = 0.30;
   double box_length_y_m = 0.30;
-  double box_height_m = 0.40;
+  double box_height_m = 0.50;  ///< ≥ the straw fill as laid plus the grain layer (validate())
   engine::LateralBoundary lateral = engine::LateralBoundary::walls;
   double aperture_m = 0.012;
   double bar_width_m = 0.003;
@@ -62,8 +62,18 @@ struct ExperimentSettings {
   double frequency_hz = 3.5;
   double straw_area_density_kg_per_m2 = 1.5;
   double grain_area_density_kg_per_m2 = 0.2;
-  double settle_s = 0.5;           ///< box still, straw falls onto the grating
-  double agitation_s = 2.0;        ///< box oscillates before the grain is released
+  /// Settling, box still: the straw falls onto the grating until the bed is at rest, i.e. the
+  /// kinetic energy per body (straw nodes, box frame) at the end of a sample interval is below
+  /// settle_kinetic_energy_per_body_j, but for at most settle_s (the cap; the result says whether
+  /// it was reached).
+  double settle_s = 2.0;
+  /// 1e-10 J: a straw node (about 1e-5 kg) moving at about 4 mm/s, 5e-4 of its m g R.
+  double settle_kinetic_energy_per_body_j = 1.0e-10;
+  double agitation_s = 2.0;        ///< box oscillates before the grain is released (ramp included)
+  /// The amplitude ramp at the start of agitation, in periods of the motion (raised cosine,
+  /// engine::OscillationSettings): the box starts without a velocity jump. 0 = full amplitude at
+  /// once; else ≥ 0.5 and ending within agitation_s.
+  double agitation_ramp_periods = 1.0;
   double duration_s = 10.0;        ///< after release
   double stop_fraction = 0.99;
   double sample_interval_s = 0.01;
@@ -186,6 +196,30 @@ class ExperimentObserver {
   virtual void on_snapshot(const engine::Snapshot& /*snapshot*/) {}
 };
 
+/// The straw bed as the grain meets it (at release). Masses are the engine's lumped node masses
+/// (ML·l on an interior node, half on an end node, l = L / segments), positions in the box frame
+/// (bar tops of the grating at z = 0).
+struct BedState {
+  /// h = z₉₅ + R: z₉₅ the smallest node height with at least 95 % of the straw mass at or below it,
+  /// plus the straw radius (the top of the straw there; one layer lying on the grating is 2R).
+  /// Above the grating's bar tops; the world height of that level is height_m + box_z_m.
+  double height_m = 0.0;
+  /// φ = 0.95 · N π R² L / (A h): the straw's envelope volume (tube with its lumen) below the
+  /// bed height over the box volume below it, A the footprint, N the straws in the box.
+  double solid_fraction = 0.0;
+  /// Σ ½ m v² over the straw nodes, v relative to the box [J].
+  double kinetic_energy_j = 0.0;
+  /// ⟨|cos θ|⟩ over the segments, θ the angle between a segment's axis and the vertical:
+  /// 0 for straw lying flat, 1/2 for an isotropic tangle, 1 for straw standing upright.
+  double mean_abs_cos_vertical = 0.0;
+  double box_z_m = 0.0;  ///< box displacement at that instant (world = box frame + this)
+};
+
+/// The bed state of straw nodes (box frame, straw after straw, each with segments + 1 nodes) and
+/// their velocities relative to the box.
+[[nodiscard]] BedState bed_state(const ExperimentConfig& config, std::span<const engine::Vec3> node_positions,
+                                 std::span<const engine::Vec3> node_velocities, double box_z_m);
+
 struct ExperimentResult {
   std::vector<CurvePoint> curve;       ///< S sampled every sample_interval_s from t = 0
   std::vector<StrawPass> straw_passed;
@@ -197,10 +231,18 @@ struct ExperimentResult {
   bool cancelled = false;
   std::uint64_t steps = 0;
   double dt_s = 0.0;
+  double settle_s = 0.0;                          ///< how long the settling took
+  bool settle_capped = false;                     ///< settle_s (the cap) reached before the bed was at rest
+  double settle_kinetic_energy_per_body_j = 0.0;  ///< at the end of settling
+  BedState bed;                                   ///< at release, before the grain is added
 };
 
 /// The engine's straw properties of a crop set (radius, wall, unit mass, moduli, damping).
 [[nodiscard]] engine::StrawProperties straw_properties(const CropParameters& crop);
+
+/// The box motion of the agitation phase: amplitude_m at frequency_hz, phase 0 at the start of
+/// agitation, with the amplitude ramp of agitation_ramp_periods.
+[[nodiscard]] engine::OscillationSettings agitation_motion(const ExperimentSettings& settings);
 
 /// The experiment's scene before settling: the box (still), the materials and the straw fill laid
 /// without overlap, with dt chosen as run_experiment chooses it. For benchmarks and tests.
