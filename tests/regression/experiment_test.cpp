@@ -107,7 +107,11 @@ void check_no_grain_passes_before_it_can_have_fallen() {
 }
 
 void check_close_to_the_stored_curve() {
-  // data/small_seed1.csv is this run recorded at commit 6964a4e. With the same compiler and engine
+  // data/small_seed1.csv is this run, re-recorded after issue 9 changed the physics on purpose (a
+  // straw rests on every bar and on both ends on a wall, agitation ramps up, the bed settles to
+  // rest first): against the curve recorded at 6964a4e the new one differs by RMSE 0.161, which is
+  // what this check is for. The evidence that the new physics is right is in the unit tests
+  // (straw_support_test, grating_test, damping_test). With the same compiler and engine
   // the curve is the same bit for bit; a change of engine or compiler that alters rounding gives,
   // through the chaos of a granular bed, a curve as different as another seed's. Two seeds of the
   // small preset differ by RMSE 0.09 (max 0.21), so 0.15 flags a change of physics, not of rounding.
