@@ -50,6 +50,30 @@ void check_sizes(std::span<const Vec3> centres, std::span<const double> radii) {
   if (centres.size() != radii.size()) throw std::invalid_argument("centres and radii differ in size");
 }
 
+// Calls visit(i, j, c, r, ρ²) for every grid column (i, j) of (ax, ay) that passes within r of the
+// axis of each sphere centre c (and its periodic images), ρ the column's distance from c.
+template <class Visit>
+void for_each_covered_column(std::span<const Vec3> centres, std::span<const double> radii, const Axis& ax,
+                             const Axis& ay, double period_x_m, double period_y_m, Visit&& visit) {
+  const auto shifts = image_shifts(period_x_m, period_y_m);
+  for (std::size_t s = 0; s < centres.size(); ++s) {
+    const double r = radii[s];
+    for (const auto& shift : shifts) {
+      const Vec3 c = centres[s] + Vec3(shift[0], shift[1], 0.0);
+      const auto [i0, i1] = ax.range(c.x() - r, c.x() + r);
+      const auto [j0, j1] = ay.range(c.y() - r, c.y() + r);
+      for (long i = i0; i <= i1; ++i) {
+        const double dx = ax.at(i) - c.x();
+        for (long j = j0; j <= j1; ++j) {
+          const double dy = ay.at(j) - c.y();
+          const double rho2 = dx * dx + dy * dy;
+          if (rho2 <= r * r) visit(i, j, c, r, rho2);
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 double solid_fraction_in_region(std::span<const Vec3> centres, std::span<const double> radii,
@@ -65,28 +89,14 @@ double solid_fraction_in_region(std::span<const Vec3> centres, std::span<const d
   // Rasterise each sphere onto a bitmap of the grid: a point covered by two (overlapping) spheres
   // counts once.
   std::vector<std::uint8_t> inside(static_cast<std::size_t>(ax.n * ay.n * az.n), 0);
-  const auto shifts = image_shifts(period_x_m, period_y_m);
-  for (std::size_t s = 0; s < centres.size(); ++s) {
-    const double r = radii[s];
-    for (const auto& shift : shifts) {
-      const Vec3 c = centres[s] + Vec3(shift[0], shift[1], 0.0);
-      const auto [i0, i1] = ax.range(c.x() - r, c.x() + r);
-      const auto [j0, j1] = ay.range(c.y() - r, c.y() + r);
-      const auto [k0, k1] = az.range(c.z() - r, c.z() + r);
-      for (long i = i0; i <= i1; ++i) {
-        const double dx = ax.at(i) - c.x();
-        for (long j = j0; j <= j1; ++j) {
-          const double dy = ay.at(j) - c.y();
-          const double rho2 = dx * dx + dy * dy;
-          if (rho2 > r * r) continue;
-          for (long k = k0; k <= k1; ++k) {
-            const double dz = az.at(k) - c.z();
-            if (rho2 + dz * dz <= r * r) inside[static_cast<std::size_t>((i * ay.n + j) * az.n + k)] = 1;
-          }
-        }
-      }
-    }
-  }
+  for_each_covered_column(centres, radii, ax, ay, period_x_m, period_y_m,
+                          [&](long i, long j, const Vec3& c, double r, double rho2) {
+                            const auto [k0, k1] = az.range(c.z() - r, c.z() + r);
+                            for (long k = k0; k <= k1; ++k) {
+                              const double dz = az.at(k) - c.z();
+                              if (rho2 + dz * dz <= r * r) inside[static_cast<std::size_t>((i * ay.n + j) * az.n + k)] = 1;
+                            }
+                          });
   const auto covered = std::count(inside.begin(), inside.end(), std::uint8_t{1});
   return static_cast<double>(covered) / static_cast<double>(inside.size());
 }
@@ -98,25 +108,11 @@ double mean_surface_height_m(std::span<const Vec3> centres, std::span<const doub
   const Axis ax(x0, x1, spacing_m);
   const Axis ay(y0, y1, spacing_m);
   std::vector<double> top(static_cast<std::size_t>(ax.n * ay.n), 0.0);
-  const auto shifts = image_shifts(period_x_m, period_y_m);
-  for (std::size_t s = 0; s < centres.size(); ++s) {
-    const double r = radii[s];
-    for (const auto& shift : shifts) {
-      const Vec3 c = centres[s] + Vec3(shift[0], shift[1], 0.0);
-      const auto [i0, i1] = ax.range(c.x() - r, c.x() + r);
-      const auto [j0, j1] = ay.range(c.y() - r, c.y() + r);
-      for (long i = i0; i <= i1; ++i) {
-        const double dx = ax.at(i) - c.x();
-        for (long j = j0; j <= j1; ++j) {
-          const double dy = ay.at(j) - c.y();
-          const double rho2 = dx * dx + dy * dy;
-          if (rho2 > r * r) continue;
-          double& t = top[static_cast<std::size_t>(i * ay.n + j)];
-          t = std::max(t, c.z() + std::sqrt(r * r - rho2));
-        }
-      }
-    }
-  }
+  for_each_covered_column(centres, radii, ax, ay, period_x_m, period_y_m,
+                          [&](long i, long j, const Vec3& c, double r, double rho2) {
+                            double& t = top[static_cast<std::size_t>(i * ay.n + j)];
+                            t = std::max(t, c.z() + std::sqrt(r * r - rho2));
+                          });
   double sum = 0.0;
   for (double t : top) sum += t;
   return sum / static_cast<double>(top.size());
