@@ -73,10 +73,12 @@ void check_starts_at_zero_never_decreases_ends_high() {
     EXPECT_GE(r.curve[i].fraction, r.curve[i - 1].fraction) << "at t = " << r.curve[i].t_s;
     EXPECT_GT(r.curve[i].t_s, r.curve[i - 1].t_s);
   }
-  // The small preset stops at 4 s. Its end point scatters between seeds: before the grating fix
-  // of issue 9 (defects 1 and 5) seeds 1 and 3 ended at 0.970 and 0.865; after it seed 1 ends at
-  // 0.887 (S(2 s) 0.617). 0.85 holds across those seeds and still fails a bed that holds the grain.
-  EXPECT_GT(r.curve.back().fraction, 0.85);
+  // The small preset stops 4 s after release. The curve must pass 0.8 there, so that t_0.8, the
+  // experiment's response (DESIGN §2.3), is read off the raw curve. It used to be checked against
+  // 0.9. Issue 9 slowed the separation on purpose (straw held on every bar, agitation ramp,
+  // settling to rest): seed 1 now ends at 0.857 (t_0.8 raw 3.57 s). End points scatter between
+  // seeds by about 0.1 (seed 3 of the old engine ended at 0.865).
+  EXPECT_GT(r.curve.back().fraction, 0.8);
   EXPECT_LE(r.curve.back().fraction, 1.0);
   EXPECT_GT(r.grain_count, 50u);
   EXPECT_GT(r.straw_count, 50u);
