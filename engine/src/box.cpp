@@ -7,6 +7,20 @@
 
 namespace winnow::engine {
 
+std::string periodic_side_mismatch(double length_m, double pitch_m) {
+  // Otherwise the bar lattice (bars at k·p for every k) disagrees with its own image at the seam:
+  // a kernel just inside x = L sees no bar where its image just past x = 0 overlaps one (a kick),
+  // straw that has drifted across the seam sees bars shifted by L mod p, and the seam row of
+  // apertures is narrower than the others.
+  const double pitches = length_m / pitch_m;
+  const double whole = std::max(1.0, std::round(pitches));
+  if (std::abs(pitches - whole) <= 1e-9 * whole) return {};  // 1e-9: rounding of L/p for L = n p
+  const double below = std::max(1.0, std::floor(pitches)) * pitch_m;
+  return "a whole number of grating pitches with periodic sides, so that the grating repeats with the box "
+         "(pitch = aperture + bar width = " +
+         number_text(pitch_m) + " m; e.g. " + number_text(below) + " or " + number_text(below + pitch_m) + " m)";
+}
+
 Box::Box(const BoxSettings& settings) : m_settings(settings) {
   m_bar_width = settings.grating.bar_width_m;
   m_pitch = settings.grating.aperture_m + settings.grating.bar_width_m;

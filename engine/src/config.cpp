@@ -2,6 +2,7 @@
 #include "winnow/engine/config.hpp"
 
 #include "validation.hpp"
+#include "winnow/engine/box.hpp"
 #include "winnow/engine/contact_law.hpp"
 #include "winnow/engine/straw.hpp"
 
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 namespace winnow::engine {
 
@@ -341,6 +343,16 @@ std::vector<ConfigError> validate(const SimulationConfig& c) {
   }
   if (!(b.grating.bar_width_m > 0.0) || !std::isfinite(b.grating.bar_width_m)) {
     add_error(errors, "box.grating.bar_width_m", b.grating.bar_width_m, "> 0");
+  }
+  if (b.lateral == LateralBoundary::periodic && b.grating.enabled && b.grating.aperture_m > 0.0 &&
+      b.grating.bar_width_m > 0.0 && std::isfinite(b.grating.aperture_m + b.grating.bar_width_m)) {
+    const double pitch = b.grating.aperture_m + b.grating.bar_width_m;
+    for (const auto& [field, length] : {std::pair{"box.length_x_m", b.length_x_m}, std::pair{"box.length_y_m", b.length_y_m}}) {
+      if (!(length > 0.0) || !std::isfinite(length)) continue;  // named above
+      if (std::string expected = periodic_side_mismatch(length, pitch); !expected.empty()) {
+        add_error(errors, field, length, std::move(expected));
+      }
+    }
   }
   const OscillationSettings& o = b.oscillation;
   if (!(o.amplitude_m >= 0.0) || !std::isfinite(o.amplitude_m)) add_error(errors, "box.oscillation.amplitude_m", o.amplitude_m, ">= 0");

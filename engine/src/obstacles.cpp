@@ -65,7 +65,7 @@ int sphere_obstacles(const Box& box, const Vec3& x, double r, ObstacleContacts& 
       box.bar_range(axis, u, r, k0, k1);
       for (long k = k0; k <= k1 && n < max_obstacle_contacts; ++k) {
         const Bar bar = box.bar(axis, k);
-        if (auto g = sphere_bar_contact(x, r, bar)) out[static_cast<std::size_t>(n++)] = {*g, Box::bar_key(axis, k), bar};
+        if (auto g = sphere_bar_contact(x, r, bar)) out[static_cast<std::size_t>(n++)] = {*g, box.bar_key(axis, k), bar};
       }
     }
     n = drop_crossing_duplicates(out, n);
@@ -99,7 +99,7 @@ int segment_obstacles(const Box& box, const StrawStore& straws, std::uint32_t se
       box.bar_range(axis, u, reach, k0, k1);
       for (long k = k0; k <= k1; ++k) {
         const Bar bar = box.bar(axis, k);
-        const ObstacleKey key = Box::bar_key(axis, k);
+        const ObstacleKey key = box.bar_key(axis, k);
         const SegmentBarContacts bc = segment_bar_contacts(p0, p1, R, bar, force_exponent);
         // The ends as on a wall (an interior joint's is the next segment's), then the crossing.
         auto add = [&](const std::optional<ContactGeometry>& g, ObstacleKey k_key) {

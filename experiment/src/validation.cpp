@@ -2,6 +2,7 @@
 // validate(): every check of an experiment config, each error naming its field, value and allowed
 // range; the only maker of a ValidExperiment.
 #include "scene.hpp"
+#include "winnow/engine/box.hpp"
 #include "winnow/experiment/experiment.hpp"
 
 #include <algorithm>
@@ -144,6 +145,16 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
                "\"walls\", or a box whose smaller side is more than twice the straw length (" +
                    number_text(2.0 * c.straw_length_m) + " m; this box: " + number_text(s.box_length_x_m) + " × " +
                    number_text(s.box_length_y_m) + " m), so that a straw never meets its own periodic image");
+  }
+  // Periodic sides repeat the grating with the box (the engine's rule, named here under the
+  // settings field).
+  if (s.lateral == engine::LateralBoundary::periodic) {
+    for (const auto& [field, length] :
+         {std::pair{"settings.box_length_x_m", s.box_length_x_m}, std::pair{"settings.box_length_y_m", s.box_length_y_m}}) {
+      if (std::string expected = engine::periodic_side_mismatch(length, s.aperture_m + s.bar_width_m); !expected.empty()) {
+        check.fail(field, length, expected);
+      }
+    }
   }
   if (2.0 * max_grain_radius_m(c) * 1.15 + 2.0 * max_grain_radius_m(c) > fit) {
     check.fail("crop.grain_radius_m", c.grain_radius_m, "small enough that a kernel fits in the box");

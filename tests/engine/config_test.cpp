@@ -160,5 +160,29 @@ TEST(Config, AddedBodiesAreValidatedToo) {
   EXPECT_EQ(sim.sphere_count(), 2u);
 }
 
+TEST(Config, PeriodicSidesMustHoldAWholeNumberOfBarPitches) {
+  // Bars at k·p for every k (box.hpp): only a side of n·p repeats the grating with the box. The
+  // 0.30 m default box is 20 pitches of 15 mm; 0.17 m (the convergence study's first periodic box)
+  // is 11.33 pitches.
+  SimulationConfig c = good();
+  c.box.lateral = LateralBoundary::periodic;
+  c.straws[0] = test::straight_straw({0.05, 0.2, 0.05}, Vec3(1, 0, 0), 0.06, 4);  // under half the box
+  EXPECT_TRUE(validate(c).empty()) << validate(c).front().message();
+  c.box.length_x_m = 0.17;
+  expect_error(c, "box.length_x_m");
+  const auto errors = validate(c);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].expected.find("0.165 or 0.18 m"), std::string::npos) << errors[0].message();
+  c.box.length_x_m = 12 * 0.015;  // not exactly 0.18 in binary: the rule allows rounding
+  EXPECT_TRUE(validate(c).empty()) << validate(c).front().message();
+  c.box.length_y_m = 0.2951;
+  expect_error(c, "box.length_y_m");
+  c.box.grating.enabled = false;  // a closed floor has no lattice to repeat
+  EXPECT_TRUE(validate(c).empty());
+  c.box.grating.enabled = true;
+  c.box.lateral = LateralBoundary::walls;  // walls: a partial aperture at a wall is a real box's
+  EXPECT_TRUE(validate(c).empty());
+}
+
 }  // namespace
 }  // namespace winnow::engine

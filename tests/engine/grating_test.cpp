@@ -85,6 +85,76 @@ TEST(Grating, LyingStrawRestsOnTheBars) {
   for (const Vec3& x : sim.straw_node_positions()) EXPECT_NEAR(x.z(), 0.002, 2e-4);
 }
 
+// A periodic box of 12 pitches (0.18 m): bar 12 at x = L is bar 0 at x = 0.
+SimulationConfig periodic_grating_box() {
+  SimulationConfig c = grating_box();
+  const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
+  c.box.lateral = LateralBoundary::periodic;
+  c.box.length_x_m = c.box.length_y_m = 12 * pitch;
+  return c;
+}
+
+TEST(Grating, PeriodicSeamBarPushesLikeEveryOtherBar) {
+  // A kernel on the top face of the bar at the seam x = L ≡ 0, just inside x = L or just past
+  // x = 0, is pushed up exactly as on an interior bar (the grating repeats with the box). Before
+  // issue 9 required L = n·p, a 0.17 m box (11.33 pitches) had no bar at x = L: the kernel at
+  // L − δ fell, and crossing to δ it met bar 0 at full overlap.
+  SimulationConfig c = periodic_grating_box();
+  c.gravity_m_per_s2 = Vec3::Zero();
+  const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
+  const double L = c.box.length_x_m;
+  const double r = 0.002, overlap = 1e-5, delta = 0.0005;  // δ < half the 3 mm bar: over its top face
+  auto push_after_one_step = [&](double x) {
+    SimulationConfig one = c;
+    one.spheres = {test::sphere({x, 2.5 * pitch, r - overlap}, Vec3::Zero(), r)};
+    Simulation sim(one);
+    sim.step(one.integration.dt_s);
+    return sim.sphere_velocities()[0].z();
+  };
+  const double interior = push_after_one_step(6 * pitch - delta);
+  ASSERT_GT(interior, 0.0);
+  // The same contact at other places of the lattice: positions differ by whole pitches, so the
+  // overlap agrees to rounding of x (1e-17 m against a 1e-5 m overlap).
+  for (double x : {L - delta, delta, 6 * pitch + delta}) EXPECT_NEAR(push_after_one_step(x), interior, 1e-9 * interior) << x;
+}
+
+TEST(Grating, KernelRollingAcrossThePeriodicSeamKeepsItsContactHistory) {
+  // A kernel rolls in +x over the top of the y-bar at the seam (it wraps from x = L to 0 while
+  // touching it), pushed along by a tilted gravity (1 m/s² along x, μ = 0.5: it slides first,
+  // then rolls after 2 v0 / (7 μ g) = 6 ms), and again over an interior bar. The two runs are one
+  // motion translated by 6 pitches, so their velocities agree step by step. A rolling kernel's
+  // tangential spring holds the static force (2/7) m g_x; if the seam bar's two indices (12 and
+  // 0) were two contacts, that spring would restart at the wrap. (A sliding kernel would not
+  // show it: its spring refills to μN within one step.)
+  SimulationConfig c = periodic_grating_box();
+  c.gravity_m_per_s2 = Vec3(1.0, 0.0, -9.81);
+  const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
+  const double L = c.box.length_x_m;
+  const double r = 0.002, v0 = 0.1;
+  auto run = [&](double x0) {
+    SimulationConfig one = c;
+    one.spheres = {test::sphere({x0, 2.5 * pitch, r}, Vec3(v0, 0, 0), r)};
+    Simulation sim(one);
+    std::vector<Vec3> v;
+    bool wrapped = false;
+    for (int s = 0; s < 4000; ++s) {  // 20 ms: about 1.9 mm, from 1 mm before the bar's centre line to 0.9 mm past it
+      sim.step(one.integration.dt_s);
+      v.push_back(sim.sphere_velocities()[0]);
+      wrapped = wrapped || sim.sphere_positions()[0].x() < 0.5 * L;
+    }
+    return std::pair{v, wrapped};
+  };
+  const auto [seam, wrapped] = run(L - 0.001);
+  const auto [interior, unused] = run(6 * pitch - 0.001);
+  ASSERT_TRUE(wrapped) << "the kernel never crossed the seam";
+  // Friction acted: frictionless, v_x would be v0 + g_x t = 0.12 m/s.
+  ASSERT_LT(interior.back().x(), v0 + 1.0 * 0.02 - 1e-3);
+  for (std::size_t s = 0; s < seam.size(); ++s) {
+    // 1e-9 m/s: both runs see the same overlaps up to rounding of x (1e-17 m).
+    ASSERT_NEAR((seam[s] - interior[s]).norm(), 0.0, 1e-9) << "step " << s;
+  }
+}
+
 TEST(Box, OscillatesSinusoidally) {
   SimulationConfig c = grating_box();
   c.box.oscillation = {0.05, 3.5, 0.3, true};

@@ -73,14 +73,35 @@ TEST(Validation, AgitationRampIsZeroOrHalfAPeriodAndEndsBeforeRelease) {
 
 TEST(Validation, PeriodicSidesNeedABoxTwiceTheStrawLength) {
   // The engine's check (one line per straw, at run time) comes first here, once, under the
-  // settings field: the small preset's 0.1 m box and 0.08 m straws are too narrow for periodic sides.
+  // settings field. Straws of 0.09 m, so that twice their length is a whole number of the 15 mm
+  // bar pitches (12) that periodic sides need: 0.165 m (11 pitches) is too narrow.
   auto config = *preset("small");
   config.settings.lateral = engine::LateralBoundary::periodic;
+  config.crop.straw_length_m = 0.09;
+  config.settings.box_length_x_m = config.settings.box_length_y_m = 11 * 0.015;
   EXPECT_EQ(only_error_field(config), "settings.lateral");
   config.settings.box_length_x_m = config.settings.box_length_y_m = 2.0 * config.crop.straw_length_m;
   EXPECT_EQ(only_error_field(config), "settings.lateral");  // the engine refuses exactly two lengths (rounding)
-  config.settings.box_length_x_m = config.settings.box_length_y_m = 2.1 * config.crop.straw_length_m;
+  config.settings.box_length_x_m = config.settings.box_length_y_m = 13 * 0.015;  // 2.17 straw lengths
   EXPECT_TRUE(validate(config).ok()) << validate(config).errors().front().message();
+}
+
+TEST(Validation, PeriodicSidesHoldAWholeNumberOfBarPitches) {
+  // The grating repeats with a periodic box only if each side is n (aperture + bar width): the
+  // small preset's 15 mm pitch allows 0.165 and 0.18 m, not 0.17 m (11.33 pitches).
+  auto config = *preset("small");
+  config.settings.lateral = engine::LateralBoundary::periodic;
+  config.settings.box_length_x_m = 0.17;
+  config.settings.box_length_y_m = 0.18;
+  EXPECT_EQ(only_error_field(config), "settings.box_length_x_m");
+  config.settings.box_length_x_m = 0.18;
+  config.settings.box_length_y_m = 0.17;
+  EXPECT_EQ(only_error_field(config), "settings.box_length_y_m");
+  config.settings.box_length_y_m = 0.18;
+  EXPECT_TRUE(validate(config).ok()) << validate(config).errors().front().message();
+  config.settings.lateral = engine::LateralBoundary::walls;  // walls: any box
+  config.settings.box_length_x_m = config.settings.box_length_y_m = 0.17;
+  EXPECT_TRUE(validate(config).ok());
 }
 
 TEST(Validation, BoxLowerThanTheRealFillIsRejected) {

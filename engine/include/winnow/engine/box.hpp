@@ -8,8 +8,9 @@
 //
 // Grating: bars of square cross-section w (top at z = 0, bottom at −w) running along x at
 // y = k·p and along y at x = k·p, pitch p = aperture + w, for integer k with the centre line
-// inside [0, L] (with walls) or for every k (periodic: the lattice repeats, so L should be a
-// multiple of p for a seamless pattern). The apertures are the p − w squares between them.
+// inside [0, L] (with walls) or for every k (periodic: the lattice repeats with the box, so
+// validate() requires L to be a whole number n of pitches, and bar k and bar k + n are one bar
+// with one key, bar_key()). The apertures are the p − w squares between them.
 // The bars near a body are found by index arithmetic: k from floor((u − reach)/p) to
 // ceil((u + reach)/p), O(1) per body. Where an x-bar and a y-bar cross, both can report the same
 // top-face contact; the caller (obstacles.cpp) drops a contact whose point lies over the crossing
@@ -21,6 +22,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace winnow::engine {
@@ -31,6 +33,11 @@ namespace winnow::engine {
 /// (near end) of the obstacle's key, obstacles.hpp.)
 using ObstacleKey = std::uint32_t;
 inline constexpr ObstacleKey no_obstacle = 0xffffffffu;
+
+/// With periodic sides each side must hold a whole number of bar pitches (pitch_m = aperture +
+/// bar width) for the grating to repeat with the box. Empty when `length_m` does; otherwise what
+/// is expected, with the nearest allowed lengths, for a ConfigError's `expected`.
+[[nodiscard]] std::string periodic_side_mismatch(double length_m, double pitch_m);
 
 class Box {
  public:
@@ -53,7 +60,13 @@ class Box {
   /// the grating is off.
   void bar_range(int axis, double u, double reach, long& k_lo, long& k_hi) const;
   [[nodiscard]] Bar bar(int axis, long k) const { return Bar{axis, static_cast<double>(k) * m_pitch, 0.0, m_bar_width}; }
-  [[nodiscard]] static ObstacleKey bar_key(int axis, long k) {
+  /// The key of bar k along `axis`. With periodic sides bar k and bar k + n (n pitches per side)
+  /// are one bar, so a kernel that crosses the seam while touching it keeps its contact history.
+  [[nodiscard]] ObstacleKey bar_key(int axis, long k) const {
+    if (periodic()) {
+      const long n = axis == 0 ? m_k_max_y : m_k_max_x;
+      if (n > 0) k = ((k % n) + n) % n;
+    }
     return 16u + 2u * static_cast<std::uint32_t>(k + (1L << 20)) + static_cast<std::uint32_t>(axis);
   }
   /// The plane walls that exist: normal pointing into the box, a point on it, its key.
