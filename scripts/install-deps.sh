@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   jq bc python3 procps                      # the service tests drive real processes from bash
   python3-numpy python3-scipy python3-optuna  # examples/calibrate{,_optuna}.py, run by the service tests calibrate{,_optuna}
+  python3-matplotlib python3-h5py           # examples/plot_curves.py, run by the service test sweep
 )
 missing=()
 for p in "${packages[@]}"; do

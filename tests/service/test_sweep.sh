@@ -37,3 +37,33 @@ assert named == lacking, (named, lacking)
 assert rc == (1 if lacking else 0), rc
 print("t80_raw_s: runs without it", lacking, "named; exit", rc)
 PY
+# The pictures (examples/plot_curves.py, issue 12): the sweep's archives as curves and as a seed
+# band, and its main-effects chart. The chart's effects (numpy group means, mean at +1 minus mean
+# at -1) must equal the effects `winnow analyse` fits by least squares (Eigen): in a 2² design
+# with a centre point the two estimates are the same number (orthogonal columns), so they agree
+# to rounding (1e-9 of the response's range).
+plot="/usr/bin/python3 $WINNOW_SOURCE_DIR/examples/plot_curves.py"
+shopt -s nullglob; archived=("$work"/s1/*.h5); shopt -u nullglob
+[[ ${#archived[@]} == 5 ]] || fail "expected 5 archives in $work/s1, found ${#archived[@]}"
+$plot curves "${archived[@]}" -o "$work/plots/curves" >"$work/plots-curves.json" || fail "plot_curves.py curves exited $?"
+$plot seeds "${archived[@]}" -o "$work/plots/seeds" >"$work/plots-seeds.json" || fail "plot_curves.py seeds exited $?"
+$plot effects "$work/sweep.json" --response S --at-s 1 -o "$work/plots/effects" >"$work/plots-effects.json" || fail "plot_curves.py effects exited $?"
+client analyse "$work/sweep.json" --response S --at-s 1 --main-effects-only --json >"$work/main-effects.json" 2>/dev/null || fail "analyse --main-effects-only exited $?"
+/usr/bin/python3 - "$work" <<'PY' || fail "the pictures or their numbers are wrong"
+import json, sys, xml.etree.ElementTree as ET
+work = sys.argv[1]
+for name in ("curves", "seeds", "effects"):
+    assert open(f"{work}/plots/{name}.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n", name
+    assert ET.parse(f"{work}/plots/{name}.svg").getroot().tag.endswith("svg"), name
+curves = json.load(open(f"{work}/plots-curves.json"))
+assert len(curves["runs"]) == 5 and all(r["fit_drawn"] for r in curves["runs"]), curves  # every fit converged (above)
+seeds = json.load(open(f"{work}/plots-seeds.json"))
+for lo, m, hi in zip(seeds["min"], seeds["mean"], seeds["max"]):
+    assert lo - 1e-12 <= m <= hi + 1e-12, seeds
+eff = json.load(open(f"{work}/plots-effects.json")); ana = json.load(open(f"{work}/main-effects.json"))
+assert eff["runs"] == ana["runs"] == 5, (eff["runs"], ana["runs"])
+fitted = {e["factor"]: e["effect"] for e in ana["ranking"]}
+for e in eff["effects"]:
+    assert abs(e["effect"] - fitted[e["factor"]]) <= 1e-9, (e, fitted)
+print("plots: 3 pictures; main effects", {e["factor"]: round(e["effect"], 4) for e in eff["effects"]}, "= analyse's")
+PY
