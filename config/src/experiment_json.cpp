@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/config/experiment_json.hpp"
 
+#include "winnow/config/field_reference.hpp"
 #include "winnow/config/untrusted_text.hpp"
 #include "winnow/experiment/fields.hpp"
 
@@ -30,6 +31,7 @@ std::string describe(const json& value) {
 struct FieldReader {
   const json& object;
   const std::string& prefix;
+  std::string_view section;  // "crop" or "settings": where a misspelt name's neighbours are
   bool strict;  // no base: every field required
   std::vector<ConfigError>& errors;
   std::set<std::string> seen{};
@@ -86,7 +88,12 @@ struct FieldReader {
     for (const auto& [key, value] : object.items()) {
       bool allowed = seen.contains(key);
       for (const char* extra : also_allowed) allowed = allowed || key == extra;
-      if (!allowed) errors.push_back({prefix + "." + key, describe(value), "no such field (misspelt?)"});
+      if (!allowed) {
+        const auto nearest = nearest_field_name(section, key);
+        errors.push_back({prefix + "." + key, describe(value),
+                          "no such field (" + (nearest ? "did you mean \"" + *nearest + "\"?" : std::string("misspelt?")) +
+                              " every " + std::string(section) + " field: docs/fields.md)"});
+      }
     }
   }
 };
@@ -99,7 +106,8 @@ Struct struct_from_json(const json& object, const Struct* base, const std::strin
     errors.push_back({prefix, describe(object), "an object"});
     return result;
   }
-  FieldReader reader{object, prefix, base == nullptr, errors};
+  constexpr std::string_view section = std::is_same_v<Struct, experiment::CropParameters> ? "crop" : "settings";
+  FieldReader reader{object, prefix, section, base == nullptr, errors};
   experiment::visit_fields(result, reader);
   reader.report_unknown();
   return result;

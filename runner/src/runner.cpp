@@ -3,6 +3,7 @@
 
 #include "winnow/analysis/curve_summary.hpp"
 #include "winnow/config/experiment_json.hpp"
+#include "winnow/config/field_reference.hpp"
 #include "winnow/engine/straw.hpp"
 #include "winnow/experiment/bending_test.hpp"
 #include "winnow/experiment/bulk_density_test.hpp"
@@ -271,6 +272,9 @@ int run(const std::vector<std::string>& args) {
   app.add_option("--kernels", bulk_kernels, "bulk density and repose tests: kernels poured (default 2000)")
       ->check(CLI::Range(10, 1000000));
   app.add_flag("--periodic", bulk_periodic, "bulk density test: periodic sides instead of walls (no wall margin)");
+  bool field_reference = false, json_schema = false;
+  app.add_flag("--field-reference", field_reference, "print the reference of every crop and settings field (Markdown, docs/fields.md) and exit");
+  app.add_flag("--json-schema", json_schema, "print the JSON Schema of an experiment file (docs/experiment.schema.json) and exit");
   bool repose = false;
   app.add_flag("--repose-test", repose, "pour the scenario's kernels from a funnel into a heap and measure its angle of repose instead");
   try {
@@ -280,6 +284,14 @@ int run(const std::vector<std::string>& args) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
+  if (field_reference) {
+    std::cout << config::field_reference_markdown();
+    return 0;
+  }
+  if (json_schema) {
+    std::cout << config::experiment_schema().dump(2) << "\n";
+    return 0;
+  }
   if (!preset_name.empty()) {
     const auto p = experiment::preset(preset_name);
     if (!p) {
