@@ -103,6 +103,10 @@ int submit(const Options& options, const SubmitArgs& args) {
     std::cerr << "winnow submit: job " << id << " rejected: " << first.value("reason", "") << "\n";
     return exit_code::job_not_done;
   }
+  // The server's plan on acceptance: the preset, the bodies, the simulated time and its estimate
+  // of the wall time (a job meant to take a minute must not quietly take two hours).
+  std::cerr << "winnow submit: job " << id << " " << first.value("state", "") << " on "
+            << first.value("server_id", "?") << ": " << first.value("reason", "") << "\n";
   if (args.watch) return watch(options, id, false);
   if (!args.wait) return exit_code::ok;
   auto found = wait_result(bus, readers, board, id, Clock::time_point::max(), false);

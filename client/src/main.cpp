@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
 
   int parallel = 0;
   auto* eval_cmd = app.add_subcommand("eval", "JSON lines of crop sets on stdin → one JSON result line each, in order, as each is done");
-  eval_cmd->add_option("-p,--preset", preset, "preset under every line (default: default)");
+  eval_cmd->add_option("-p,--preset", preset, "preset under every line that names none (default: default)");
   eval_cmd->add_option("--settings", settings_file, "JSON object of settings for every line");
   eval_cmd->add_option("--parallel", parallel, "at most this many jobs in flight (0: every line as soon as it is read)")
       ->check(CLI::NonNegativeNumber);
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     if (result_cmd->parsed()) return result(options, job_id, json, curve, wait);
     if (export_cmd->parsed()) return export_curve(options, job_id, format, archive, output);
     if (crop_cmd->parsed()) return put_crop_set(options, crop_file);
-    if (eval_cmd->parsed()) return eval(options, preset, settings_file, parallel);
+    if (eval_cmd->parsed()) return eval(options, preset.empty() ? "default" : preset, settings_file, parallel);
     if (sweep_cmd->parsed()) return sweep(options, design, output, json);
     if (analyse_cmd->parsed()) return analyse(options, analyse_args);
     if (compare_cmd->parsed()) return compare(measured_file, compare_ids, sweep_file, compare_archive, tolerance, json);

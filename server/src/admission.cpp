@@ -132,6 +132,9 @@ Verdict Admission::resolve(const std::string& id, const nlohmann::json& request)
   if (!resolution.errors.empty()) return reject(id, join(resolution.errors));
   Verdict admitted = verdict(Verdict::Kind::admit, id);
   admitted.request = request;
+  // The server's copy of the request names the preset the job runs on, also when it came from the
+  // crop set (the journal, the archive and the acceptance note say it).
+  if (!resolution.preset_from.empty()) admitted.request["preset"] = resolution.preset;
   admitted.config = std::move(resolution.experiment);
   return admitted;
 }

@@ -3,6 +3,11 @@
 
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/server/job_runner.hpp"
+#include "winnow/server/request_mapping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include <spdlog/spdlog.h>
 
@@ -51,9 +56,54 @@ void JobLedger::accept(const std::string& id, const nlohmann::json& request,
     cancelled_early = m_early_cancels.erase(id) > 0;
   }
   if (cancelled_early) return finish(*job, JobState::cancelled, "cancelled before it was accepted");
-  enqueue(job, note);
-  m_log.info("accepted job {} (priority {}, owner '{}'{}{})", id, job->priority, shown(job->owner),
-             round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note);
+  job->plan = plan_note(request, *job->config);
+  const std::string& plan = job->plan;
+  enqueue(job, note.empty() ? plan : note + "; " + plan);
+  m_log.info("accepted job {} (priority {}, owner '{}'{}{}): {}", id, job->priority, shown(job->owner),
+             round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note,
+             plan);
+}
+
+namespace {
+
+std::string duration_text(double s) {
+  char buffer[64];
+  if (!std::isfinite(s)) return "?";
+  if (s < 90.0) {
+    std::snprintf(buffer, sizeof buffer, "%.0f s", std::max(1.0, s));
+  } else if (s < 5400.0) {
+    std::snprintf(buffer, sizeof buffer, "%.0f min", s / 60.0);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%.0f h %02.0f min", std::floor(s / 3600.0), std::fmod(s, 3600.0) / 60.0);
+  }
+  return buffer;
+}
+
+}  // namespace
+
+double JobLedger::rate() const {
+  std::lock_guard lock(m_rate_mutex);
+  return m_rated_jobs > 0 ? m_rate : default_rate;
+}
+
+std::string JobLedger::plan_note(const nlohmann::json& request, const experiment::ValidExperiment& config) const {
+  const JobPlan plan = job_plan(config);
+  const std::string preset = request.value("preset", std::string());
+  std::uint64_t rated = 0;
+  {
+    std::lock_guard lock(m_rate_mutex);
+    rated = m_rated_jobs;
+  }
+  const double r = rate();
+  char numbers[256];
+  std::snprintf(numbers, sizeof numbers, "%zu kernels and %zu straws (%zu segments), %.3g s simulated in %.3g steps of %.3g µs",
+                plan.kernels, plan.straws, plan.segments, plan.simulated_s, plan.steps, plan.dt_s * 1e6);
+  char speed[128];
+  std::snprintf(speed, sizeof speed, "%.3g M element-steps/s", r / 1e6);
+  return (preset.empty() ? std::string("no preset (every field given)") : "preset " + preset) + ", " + numbers +
+         ": about " + duration_text(plan.steps * plan.elements() / r) + " here (" + speed +
+         (rated > 0 ? ", this server's last " + std::to_string(std::min<std::uint64_t>(rated, 10)) + " job(s))"
+                    : ", the default before a job has finished here)");
 }
 
 void JobLedger::restore(const JournalEntry& entry, const experiment::ValidExperiment& experiment_config) {
@@ -68,7 +118,12 @@ void JobLedger::restore(const JournalEntry& entry, const experiment::ValidExperi
   job->attempt = entry.attempt;
   job->accepted_utc = utc_now();
   if (entry.crashes >= m_config.max_attempts) return finish(*job, JobState::failed, attempts_spent(entry));
-  enqueue(job, entry.attempt > 0 ? "resumed after a server restart" : "");
+  try {
+    job->plan = plan_note(nlohmann::json::parse(entry.request_json), experiment_config);
+  } catch (const nlohmann::json::exception&) {
+    job->plan = plan_note(nlohmann::json::object(), experiment_config);  // the journal's request is not JSON: no preset to tell
+  }
+  enqueue(job, entry.attempt > 0 ? "resumed after a server restart; " + job->plan : job->plan);
 }
 
 std::string JobLedger::attempts_spent(const JournalEntry& entry) const {
@@ -99,7 +154,7 @@ void JobLedger::start(Job& job) {
   job.state = JobState::running;
   ProgressReport first;
   first.phase = "filling";
-  m_bus.publish_status(job.id, JobState::running, "", &first, job.attempt);
+  m_bus.publish_status(job.id, JobState::running, job.plan, &first, job.attempt);
 }
 
 StopReason JobLedger::end_stopped(Job& job) {
@@ -146,6 +201,14 @@ void JobLedger::finish(Job& job, JobState state, const std::string& reason, cons
 void JobLedger::publish_end(const Job& job, JobState state, const std::string& reason,
                             const archive::JobRecord* record, const std::string& archive_path) {
   if (state == JobState::done && record != nullptr) {
+    if (job.config && record->wall_s > 0.0 && record->steps > 0) {
+      // The rate of this job, into a running mean that weighs the last ~10 jobs most.
+      const double measured = job_plan(*job.config).elements() * static_cast<double>(record->steps) / record->wall_s;
+      std::lock_guard lock(m_rate_mutex);
+      const double weight = m_rated_jobs == 0 ? 1.0 : std::max(0.1, 1.0 / static_cast<double>(m_rated_jobs + 1));
+      m_rate = (1.0 - weight) * m_rate + weight * measured;
+      ++m_rated_jobs;
+    }
     m_bus.publish_result(job.id, state, reason, *record, archive_path);
     ProgressReport last;
     last.phase = "done";

@@ -49,6 +49,7 @@ struct Job {
   std::string request_json;
   std::string config_json;
   std::string accepted_utc;
+  std::string plan;  ///< JobLedger::plan_note(): the note of its queued and running statuses
   std::int32_t attempt = 0;
   std::uint32_t round = 0;  ///< the election this server won (0 = not shared)
   std::stop_source stop;
@@ -163,6 +164,16 @@ class JobLedger {
   [[nodiscard]] std::size_t queued() const { return m_queue.size(); }
   [[nodiscard]] int running() const { return m_running.load(); }
   [[nodiscard]] std::uint64_t done() const { return m_done.load(); }
+  /// What a job will simulate and how long it should take here, as told on acceptance (the
+  /// queued status's note): its preset, bodies, simulated time, steps and the wall time estimated
+  /// from this server's rate (element-steps per second of its finished jobs).
+  [[nodiscard]] std::string plan_note(const nlohmann::json& request, const experiment::ValidExperiment& config) const;
+  /// Element-steps per second: measured over this server's finished jobs (a running mean, the
+  /// last ones weighing most), or default_rate before the first.
+  [[nodiscard]] double rate() const;
+  /// The estimate before any job finished here: the straw bed with its grain on one core of this
+  /// machine (README "Performance", workload (c): 4.33 M element-steps/s).
+  static constexpr double default_rate = 4.0e6;
   /// The ids of jobs finished before `limit`, taken off the retention list.
   [[nodiscard]] std::vector<std::string> expired(Clock::time_point limit);
 
@@ -185,6 +196,9 @@ class JobLedger {
   std::set<std::string> m_early_cancels;                               ///< cancels of ids not seen yet
   std::atomic<int> m_running{0};
   std::atomic<std::uint64_t> m_done{0};
+  mutable std::mutex m_rate_mutex;  ///< guards the two below
+  double m_rate = 0.0;              ///< element-steps/s, a running mean (0 = no job finished yet)
+  std::uint64_t m_rated_jobs = 0;
 };
 
 }  // namespace winnow::server

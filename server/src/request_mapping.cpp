@@ -36,28 +36,54 @@ int job_threads(const json& request, const ServerConfig& limits) {
   return threads;
 }
 
+JobPlan job_plan(const experiment::ValidExperiment& valid) {
+  const auto& s = valid.settings();
+  const experiment::BodyCount count = experiment::body_count(valid);
+  JobPlan plan;
+  plan.kernels = count.kernels;
+  plan.straws = count.straws;
+  plan.segments = count.straws * (count.nodes_per_straw > 0 ? count.nodes_per_straw - 1 : 0);
+  const double taps = s.fill_method == experiment::FillMethod::tapped ? experiment::tap_duration_s() : 0.0;
+  plan.simulated_s = taps + s.settle_s + s.agitation_s + s.duration_s;
+  plan.dt_s = experiment::time_step(valid).dt_s;
+  plan.steps = std::ceil(plan.simulated_s / plan.dt_s);
+  return plan;
+}
+
 Resolution resolve_request(const json& request, const std::map<std::string, json>& crop_sets,
                            const ServerConfig& limits) {
   Resolution out;
-  const std::string preset_name = request.value("preset", std::string());
-  const auto base = experiment::preset(preset_name.empty() ? "default" : preset_name);
-  if (!base) {
-    out.errors.push_back("preset = \"" + shown(preset_name) + "\": unknown preset (known: " + preset_list() + ")");
-    return out;
-  }
-  experiment::ExperimentConfig resolved = *base;
-  std::vector<engine::ConfigError> problems;
-
   const std::string set_id = request.value("crop_set_id", std::string());
+  const json* set = nullptr;
   if (!set_id.empty()) {
     const auto it = crop_sets.find(set_id);
     if (it == crop_sets.end()) {
       out.errors.push_back("crop_set_id = \"" + shown(set_id) + "\": unknown crop set");
       return out;
     }
-    const json& set = it->second;
+    set = &it->second;
+  }
+  // The preset under the job: the request's, else its crop set's (a set made over "small" means
+  // a small job: issue 12), else none, and then every field must be given.
+  out.preset = request.value("preset", std::string());
+  const std::string set_preset = set ? set->value("preset", std::string()) : std::string();
+  if (out.preset.empty() && !set_preset.empty()) {
+    out.preset = set_preset;
+    out.preset_from = set_id;
+  }
+  std::optional<experiment::ExperimentConfig> base;
+  if (!out.preset.empty()) {
+    base = experiment::preset(out.preset);
+    if (!base) {
+      out.errors.push_back((out.preset_from.empty() ? "preset" : "crop set \"" + shown(set_id) + "\" preset") + " = \"" +
+                           shown(out.preset) + "\": unknown preset (known: " + preset_list() + ")");
+      return out;
+    }
+  }
+  experiment::ExperimentConfig resolved = base.value_or(experiment::ExperimentConfig{});
+  std::vector<engine::ConfigError> problems;
+  if (set) {
     experiment::CropParameters set_base = resolved.crop;
-    const std::string set_preset = set.value("preset", std::string());
     if (!set_preset.empty()) {
       const auto p = experiment::preset(set_preset);
       if (!p) {
@@ -66,14 +92,35 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
       }
       set_base = p->crop;
     }
-    resolved.crop = config::crop_from_json(set.value("crop", json::object()), &set_base,
+    resolved.crop = config::crop_from_json(set->value("crop", json::object()), &set_base,
                                          "crop_set[" + shown(set_id) + "].crop", problems);
   }
   const experiment::CropParameters crop_base = resolved.crop;
   const experiment::ExperimentSettings settings_base = resolved.settings;
-  resolved.crop = config::crop_from_json(request.value("crop", json::object()), &crop_base, "crop", problems);
-  resolved.settings =
-      config::settings_from_json(request.value("settings", json::object()), &settings_base, "settings", problems);
+  // Without a preset every field is required (the crop set, when named, supplies the crop's), and
+  // the absent ones are told in one line, not one each.
+  const bool strict = !base;
+  std::vector<engine::ConfigError> found;
+  resolved.crop = config::crop_from_json(request.value("crop", json::object()), strict && !set ? nullptr : &crop_base,
+                                         "crop", found);
+  resolved.settings = config::settings_from_json(request.value("settings", json::object()),
+                                                 strict ? nullptr : &settings_base, "settings", found);
+  std::vector<std::string> missing;
+  for (auto& e : found) {
+    if (e.value == "(missing)") {
+      missing.push_back(e.field);
+    } else {
+      problems.push_back(std::move(e));
+    }
+  }
+  if (!missing.empty()) {
+    std::string some;
+    for (std::size_t i = 0; i < std::min<std::size_t>(missing.size(), 3); ++i) some += (i ? ", " : "") + missing[i];
+    out.errors.push_back("preset: none named" + (set ? " (nor by crop set \"" + shown(set_id) + "\")" : std::string()) +
+                         ", so every field is required, and " + std::to_string(missing.size()) + " are missing (" +
+                         some + (missing.size() > 3 ? ", …" : "") + "): name a preset (" + preset_list() +
+                         ") or give them all");
+  }
   add(out.errors, problems);
   if (!out.errors.empty()) return out;
 
@@ -86,6 +133,7 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
   using experiment::number_text;
   const experiment::ValidExperiment& valid = validation.value();
   const auto& s = valid.settings();
+  const JobPlan plan = job_plan(valid);
   const double simulated = s.settle_s + s.agitation_s + s.duration_s;
   if (simulated > limits.max_simulated_s) {
     out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number_text(simulated) +
@@ -99,13 +147,10 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
   }
   // The step budget: a valid but tiny dt_s makes any simulated time a job of years. The count is
   // an upper bound of what run_experiment steps (the settling may end before settle_s).
-  const double dt = experiment::time_step(valid).dt_s;
-  const double taps = s.fill_method == experiment::FillMethod::tapped ? experiment::tap_duration_s() : 0.0;
-  const double steps = std::ceil((taps + simulated) / dt);
-  if (!(steps <= limits.max_steps)) {
-    out.errors.push_back("settings.dt_s = " + number_text(s.dt_s) + " s: the time step " + number_text(dt) +
-                         " s over " + number_text(taps + simulated) + " s simulated (taps, settle_s, agitation_s, "
-                         "duration_s) is " + number_text(steps) + " steps, over this server's max_steps = " +
+  if (!(plan.steps <= limits.max_steps)) {
+    out.errors.push_back("settings.dt_s = " + number_text(s.dt_s) + " s: the time step " + number_text(plan.dt_s) +
+                         " s over " + number_text(plan.simulated_s) + " s simulated (taps, settle_s, agitation_s, "
+                         "duration_s) is " + number_text(plan.steps) + " steps, over this server's max_steps = " +
                          number_text(limits.max_steps) + " (a larger dt_s, 0 = the engine's choice, or a shorter run)");
   }
   // Snapshots are held in memory until the job is archived.

@@ -20,7 +20,7 @@ class BusSink final : public JobSink {
   BusSink(Bus& bus, const Job& job) : m_bus(bus), m_job(job) {}
   void on_progress(const ProgressReport& report) override {
     if (m_job.stop_reason() == StopReason::handover) return;  // another server speaks for it now
-    m_bus.publish_status(m_job.id, JobState::running, "", &report, m_job.attempt);
+    m_bus.publish_status(m_job.id, JobState::running, m_job.plan, &report, m_job.attempt);
   }
   void on_points(std::uint32_t first_index, std::span<const double> t, std::span<const double> s) override {
     if (m_job.stop_reason() == StopReason::handover) return;

@@ -44,6 +44,7 @@ set(_service_tests
   drain:134
   cancel_early:135
   drain_cpu:136
+  presets:137
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
