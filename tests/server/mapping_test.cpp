@@ -3,6 +3,7 @@
 // the server's body limit counts what the experiment builds (experiment::body_count).
 // job_runner.cpp: fit_record() is analysis::summarize_curve(), the summary winnow-run writes.
 #include "winnow/analysis/curve_summary.hpp"
+#include "winnow/config/experiment_json.hpp"
 #include "winnow/server/job_runner.hpp"
 #include "winnow/server/request_mapping.hpp"
 
@@ -36,6 +37,49 @@ TEST(RequestMapping, ValidRequestGivesTheCheckedConfig) {
   ASSERT_TRUE(r.experiment.has_value());
   EXPECT_EQ(r.experiment->settings().seed, 7u);
   EXPECT_EQ(r.experiment->crop().straw_length_m, experiment::preset("small")->crop.straw_length_m);
+}
+
+TEST(RequestMapping, AJobTakesItsCropSetsPresetUnlessItNamesOne) {
+  // issue 12, defect 2: a set made over "small" is a small job, settings included.
+  ServerConfig limits;
+  const std::map<std::string, json> sets{{"short", {{"preset", "small"}, {"crop", {{"straw_length_m", 0.06}}}}}};
+  const auto small = *experiment::preset("small");
+  const auto large = *experiment::preset("default");
+  Resolution r = resolve_request({{"crop_set_id", "short"}}, sets, limits);
+  ASSERT_TRUE(r.errors.empty()) << r.errors.front();
+  EXPECT_EQ(r.preset, "small");
+  EXPECT_EQ(r.preset_from, "short");
+  EXPECT_EQ(r.experiment->settings().box_length_x_m, small.settings.box_length_x_m);
+  EXPECT_EQ(r.experiment->settings().duration_s, small.settings.duration_s);
+  EXPECT_EQ(r.experiment->crop().straw_length_m, 0.06);
+  // Named by the request, the request's preset is the base of the settings; the set's crop fields
+  // still lie over its own preset's crop.
+  r = resolve_request({{"preset", "default"}, {"crop_set_id", "short"}}, sets, limits);
+  ASSERT_TRUE(r.errors.empty()) << r.errors.front();
+  EXPECT_EQ(r.preset, "default");
+  EXPECT_EQ(r.preset_from, "");
+  EXPECT_EQ(r.experiment->settings().duration_s, large.settings.duration_s);
+  EXPECT_EQ(r.experiment->crop().straw_segments, small.crop.straw_segments);
+}
+
+TEST(RequestMapping, WithoutAPresetEveryFieldIsRequiredAndToldInOneLine) {
+  ServerConfig limits;
+  Resolution r = resolve_request({{"settings", {{"duration_s", 1.0}}}}, no_sets, limits);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_TRUE(mentions(r.errors, "preset: none named, so every field is required, and 51 are missing")) << r.errors[0];
+  EXPECT_TRUE(mentions(r.errors, "name a preset (default, small)")) << r.errors[0];
+  EXPECT_FALSE(r.experiment.has_value());
+  // Every field given (the shipped small.json has no preset): as winnow-run reads it.
+  const auto full = config::to_json(*experiment::preset("small"));
+  r = resolve_request(full, no_sets, limits);
+  EXPECT_TRUE(r.errors.empty()) << r.errors.front();
+  EXPECT_EQ(r.preset, "");
+  // A set without a preset gives the crop; the settings must then all be there.
+  const std::map<std::string, json> bare{{"bare", {{"crop", full["crop"]}}}};
+  r = resolve_request({{"crop_set_id", "bare"}, {"settings", full["settings"]}}, bare, limits);
+  EXPECT_TRUE(r.errors.empty()) << r.errors.front();
+  r = resolve_request({{"crop_set_id", "bare"}}, bare, limits);
+  EXPECT_TRUE(mentions(r.errors, "nor by crop set \"bare\"")) << r.errors.front();
 }
 
 TEST(RequestMapping, InvalidRequestGivesErrorsAndNoConfig) {
