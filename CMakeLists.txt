@@ -17,6 +17,7 @@ option(WINNOW_SANITIZE "Build with address and undefined-behaviour sanitizers" O
 option(WINNOW_NATIVE "Tune for the build machine (-march=native)" OFF)
 
 include(cmake/warnings.cmake)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -49,3 +50,4 @@ if(WINNOW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+include(cmake/install.cmake)

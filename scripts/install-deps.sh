@@ -15,6 +15,7 @@ packages=(
   python3-numpy python3-scipy python3-optuna  # examples/calibrate{,_optuna}.py, run by the service tests calibrate{,_optuna}
   python3-matplotlib python3-h5py           # examples/plot_curves.py, run by the service test sweep
   python3-jsonschema                        # tests/config/check_schema.py (docs/experiment.schema.json)
+  help2man                                  # the man pages of cmake/install.cmake (the package test)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -29,3 +29,10 @@ foreach(target ${_versioned})
            COMMAND sh -c "out=$($0 --version) && test \"$out\" = \"$1\"" $<TARGET_FILE:${target}> "${_name} ${PROJECT_VERSION}")
   set_tests_properties(version.${_name} PROPERTIES LABELS "unit")
 endforeach()
+
+# The Debian package (label "package"): cpack on this build tree, unpacked and run from a scratch root.
+if(WINNOW_BUILD_SERVICE)
+  add_test(NAME package.deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_deb.sh)
+  set_tests_properties(package.deb PROPERTIES LABELS "package" TIMEOUT 300
+    ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};SOURCE_DIR=${PROJECT_SOURCE_DIR};WORK=${CMAKE_CURRENT_BINARY_DIR}/work_package")
+endif()
