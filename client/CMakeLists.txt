@@ -11,9 +11,11 @@ add_library(winnow_client STATIC
   src/bus_commands.cpp
   src/study_commands.cpp
   src/archive_commands.cpp
+  src/job_filter.cpp
+  src/completion.cpp
 )
 target_include_directories(winnow_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(winnow_client PUBLIC winnow::idl winnow::analysis winnow::archive Threads::Threads)
+target_link_libraries(winnow_client PUBLIC winnow::idl winnow::analysis winnow::archive CLI11::CLI11 Threads::Threads)
 winnow_target_defaults(winnow_client)
 
 add_executable(winnow_cli src/main.cpp)

@@ -4,6 +4,7 @@
 #   /etc/winnow/   winnowd.json and the Cyclone DDS configurations (conffiles)
 #   lib/systemd/system/winnowd.service, lib/sysusers.d/winnow.conf (the `winnow` user)
 #   share/man/man1 the three programs' man pages (help2man, from their --help)
+#   share/bash-completion/completions/winnow (from `winnow completion bash`)
 #   share/doc/winnow/ README, the field reference and schema, the examples
 # The release preset installs under /usr (a package's prefix; CMAKE_INSTALL_PREFIX overrides it):
 #   cmake --install build/release                     # or: cmake --install build/release --prefix /opt/winnow
@@ -35,6 +36,18 @@ if(WINNOW_BUILD_SERVICE)
   endif()
   install(FILES ${PROJECT_BINARY_DIR}/deploy/winnowd.service DESTINATION ${_winnow_unit_dir})
   install(FILES deploy/winnow.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME winnow.conf)
+endif()
+
+# Bash completion of winnow, from its own command line (`winnow completion bash`).
+if(WINNOW_BUILD_SERVICE)
+  set(_winnow_completion ${PROJECT_BINARY_DIR}/completion/winnow)
+  add_custom_command(OUTPUT ${_winnow_completion}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/completion
+    COMMAND sh -c "$0 completion bash > $1" $<TARGET_FILE:winnow_cli> ${_winnow_completion}
+    DEPENDS winnow_cli
+    COMMENT "bash completion of winnow")
+  add_custom_target(winnow_completion ALL DEPENDS ${_winnow_completion})
+  install(FILES ${_winnow_completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
 endif()
 
 # Man pages from the programs' own --help and --version (help2man), when help2man is installed.

@@ -28,6 +28,10 @@ foreach(target ${_versioned})
   add_test(NAME version.${_name}
            COMMAND sh -c "out=$($0 --version) && test \"$out\" = \"$1\"" $<TARGET_FILE:${target}> "${_name} ${PROJECT_VERSION}")
   set_tests_properties(version.${_name} PROPERTIES LABELS "unit")
+  # One exit-code table for all three (README "Exit codes"): an unknown option is a usage error, 2.
+  add_test(NAME exit_code.bad_argument.${_name}
+           COMMAND sh -c "$0 --no-such-option >/dev/null 2>&1; test $? -eq 2" $<TARGET_FILE:${target}>)
+  set_tests_properties(exit_code.bad_argument.${_name} PROPERTIES LABELS "unit")
 endforeach()
 
 # The Debian package (label "package"): cpack on this build tree, unpacked and run from a scratch root.

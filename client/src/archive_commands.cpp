@@ -8,6 +8,7 @@
 #include "winnow/analysis/comparison.hpp"
 #include "winnow/archive/archive.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -176,6 +177,85 @@ int compare(const std::string& measured_file, std::vector<std::string> job_ids, 
     if (envelope.first_outside) std::cout << ", first outside at t = " << measured.t_s[*envelope.first_outside] << " s";
     std::cout << "\n";
   }
+  return exit_code::ok;
+}
+
+// -------------------------------------------------------------------------------- history
+
+int history(const std::string& archive_dir, const JobFilter& filter, bool as_json) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(archive_dir, ec)) {
+    std::cerr << "winnow history: --archive " << archive_dir << ": not a folder (the servers' archive_dir)\n";
+    return exit_code::usage;
+  }
+  if (!filter.state.empty() && filter.state != "done") {
+    std::cerr << "winnow history: the archive holds done jobs only (--state " << filter.state
+              << " matches none; `winnow status --state " << filter.state << "` asks the servers)\n";
+    return exit_code::ok;
+  }
+  struct Row {
+    std::int64_t finished_ns;
+    json value;
+  };
+  std::vector<Row> rows;
+  std::size_t skipped = 0;
+  for (const auto& entry : fs::directory_iterator(archive_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || name.starts_with('.') || entry.path().extension() != ".h5") continue;
+    try {
+      const auto record = archive::read_archive(entry.path());
+      json request = json::object();
+      try {
+        request = json::parse(record.request_json);
+      } catch (const json::exception&) {
+      }
+      const std::string owner = request.is_object() ? request.value("owner", std::string()) : std::string();
+      const std::int64_t finished = parse_utc(record.finished_utc).value_or(0);
+      if (!filter.matches("done", owner, finished)) continue;
+      auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(); };
+      rows.push_back({finished,
+                      {{"job_id", record.job_id},
+                       {"finished_utc", record.finished_utc},
+                       {"owner", owner},
+                       {"preset", request.is_object() ? request.value("preset", std::string()) : std::string()},
+                       {"server_id", record.server_id},
+                       {"wall_s", record.wall_s},
+                       {"steps", record.steps},
+                       {"a", finite(record.fit.a)},
+                       {"b", finite(record.fit.b)},
+                       {"converged", record.fit.converged},
+                       {"t80_raw_s", finite(record.fit.t80_raw_s)},
+                       {"archive_path", entry.path().string()}}});
+    } catch (const std::exception& e) {
+      std::cerr << "winnow history: skipped " << entry.path().string() << ": " << e.what() << "\n";
+      ++skipped;
+    }
+  }
+  std::sort(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.finished_ns < y.finished_ns; });
+  if (!as_json) {
+    std::cout << std::left << std::setw(22) << "finished (UTC)" << std::setw(38) << "job" << std::setw(12) << "owner"
+              << std::setw(9) << "preset" << std::setw(10) << "wall s" << std::setw(10) << "a" << std::setw(8) << "b"
+              << "t80 raw s\n";
+  }
+  for (const auto& row : rows) {
+    const json& v = row.value;
+    if (as_json) {
+      std::cout << v.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+      continue;
+    }
+    auto cell = [](const json& x) { return x.is_number() ? number(x.get<double>(), 4) : std::string("-"); };
+    // An archive's strings can be anything: bad bytes as U+FFFD, control characters escaped.
+    auto printable = [](const json& x) {
+      const std::string quoted = x.dump(-1, ' ', false, json::error_handler_t::replace);
+      return quoted.substr(1, quoted.size() - 2);
+    };
+    std::cout << std::left << std::setw(22) << v["finished_utc"].get<std::string>() << std::setw(38)
+              << v["job_id"].get<std::string>() << std::setw(12) << printable(v["owner"]) << std::setw(9)
+              << v["preset"].get<std::string>() << std::setw(10) << cell(v["wall_s"]) << std::setw(10) << cell(v["a"])
+              << std::setw(8) << cell(v["b"]) << cell(v["t80_raw_s"]) << "\n";
+  }
+  if (!as_json) std::cerr << "winnow history: " << rows.size() << " job(s)" << (skipped ? ", " + std::to_string(skipped) + " unreadable file(s) skipped" : "") << "\n";
   return exit_code::ok;
 }
 

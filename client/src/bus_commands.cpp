@@ -185,7 +185,7 @@ std::optional<StatusBoard> collect_statuses(ClientBus& bus, const dds::DataReade
 }
 }  // namespace
 
-int status(const Options& options, const std::vector<std::string>& job_ids, bool as_json) {
+int status(const Options& options, const std::vector<std::string>& job_ids, const JobFilter& filter, bool as_json) {
   ClientBus bus(options);
   dds::DataReader<msg::JobStatus> reader(bus.participant, bus.topics.status, msg::status_qos());
   bus.watch(reader);
@@ -193,6 +193,7 @@ int status(const Options& options, const std::vector<std::string>& job_ids, bool
   if (!board) return exit_code::no_answer;
   int rc = exit_code::ok;
   auto show = [&](const json& s) {
+    if (!filter.matches_status(s)) return;
     if (as_json) {
       std::cout << s.dump() << "\n";
     } else {
@@ -214,7 +215,7 @@ int status(const Options& options, const std::vector<std::string>& job_ids, bool
   return rc;
 }
 
-int list(const Options& options, bool as_json) {
+int list(const Options& options, const JobFilter& filter, bool as_json) {
   ClientBus bus(options);
   dds::DataReader<msg::JobStatus> reader(bus.participant, bus.topics.status, msg::status_qos());
   dds::DataReader<msg::ServerInfo> servers(bus.participant, bus.topics.info, msg::server_info_qos());
@@ -231,7 +232,9 @@ int list(const Options& options, bool as_json) {
   });
   if (as_json) {
     for (const auto& i : infos) std::cout << json{{"server", i}}.dump() << "\n";
-    for (const auto& [id, s] : board->latest) std::cout << s.dump() << "\n";
+    for (const auto& [id, s] : board->latest) {
+      if (filter.matches_status(s)) std::cout << s.dump() << "\n";
+    }
     return exit_code::ok;
   }
   for (const auto& i : infos) {
@@ -240,13 +243,15 @@ int list(const Options& options, bool as_json) {
               << " workers busy, " << i["queue_length"] << " queued, " << i["jobs_done"] << " done, archive "
               << i["archive_dir"].get<std::string>() << "\n";
   }
-  for (const auto& [id, s] : board->latest) print_status_line(s);
+  for (const auto& [id, s] : board->latest) {
+    if (filter.matches_status(s)) print_status_line(s);
+  }
   return exit_code::ok;
 }
 
 // -------------------------------------------------------------------------------- watch
 
-int watch(const Options& options, const std::string& id, bool plain) {
+int watch(const Options& options, const std::string& id, bool plain, bool as_json) {
   ClientBus bus(options);
   const JobReaders readers(bus);
   dds::DataReader<msg::SeparationSample> samples(bus.participant, bus.topics.sample, msg::sample_qos());
@@ -263,6 +268,21 @@ int watch(const Options& options, const std::string& id, bool plain) {
   auto draw = [&](bool force) {
     if (!force && Clock::now() - last_draw < std::chrono::milliseconds(100)) return;
     last_draw = Clock::now();
+    if (as_json) {
+      // One line per update, flushed: a program reads the feedback as it comes.
+      const json st = status_json.value_or(json::object());
+      json line{{"job_id", id},
+                {"state", st.value("state", "waiting")},
+                {"phase", st.value("phase", "")},
+                {"progress", st.value("progress", 0.0)},
+                {"simulated_s", st.value("simulated_s", 0.0)},
+                {"eta_s", st.value("eta_s", -1.0)},
+                {"S", s.empty() ? 0.0 : s.back()},
+                {"points", s.size()}};
+      if (gap) line["missed_samples"] = true;
+      std::cout << line.dump(-1, ' ', false, json::error_handler_t::replace) << std::endl;
+      return;
+    }
     std::vector<std::string> lines;
     std::vector<double> fit_values;
     if (result_json && (*result_json)["fit"]["a"].is_number()) {
@@ -336,7 +356,11 @@ int watch(const Options& options, const std::string& id, bool plain) {
   }
   draw(true);
   if (result_json) {
-    std::cout << fit_summary(*result_json);
+    if (as_json) {
+      std::cout << json{{"result", *result_json}}.dump(-1, ' ', false, json::error_handler_t::replace) << std::endl;
+    } else {
+      std::cout << fit_summary(*result_json);
+    }
     return result_json->value("state", "") == "done" ? exit_code::ok : exit_code::job_not_done;
   }
   std::cerr << "winnow watch: job " << id << " " << status_json->value("state", "") << ": "
@@ -346,30 +370,40 @@ int watch(const Options& options, const std::string& id, bool plain) {
 
 // ------------------------------------------------------------------------ cancel / result
 
-int cancel(const Options& options, const std::string& id, const std::string& reason) {
+int cancel(const Options& options, const std::vector<std::string>& ids, const std::string& reason) {
   ClientBus bus(options);
   dds::DataReader<msg::JobStatus> statuses(bus.participant, bus.topics.status, msg::status_qos());
   bus.watch(statuses);
   auto writer = bus.open_writer(bus.topics.cancel, msg::cancel_qos());
   if (!writer) return exit_code::no_answer;
-  dds::Sample<msg::JobCancel> request;
-  msg::assign(request->job_id, id);
-  msg::assign(request->reason, reason);
-  writer->write(*request);
-  StatusBoard board;
-  const bool ended = bus.wait_until(bus.deadline(options.timeout_s), [&] {
-    board.take(statuses);
-    const json* s = board.find(id);
-    return s != nullptr && final_state(*s);
-  });
-  const json* s = board.find(id);
-  if (!ended || s == nullptr) {
-    std::cerr << "winnow cancel: no final state for job " << id << " within " << options.timeout_s
-              << " s; the cancel stays on the bus while this process runs — check `winnow status " << id << "`\n";
-    return exit_code::no_answer;
+  for (const auto& id : ids) {
+    dds::Sample<msg::JobCancel> request;
+    msg::assign(request->job_id, id);
+    msg::assign(request->reason, reason);
+    writer->write(*request);
   }
-  std::cout << id << " " << s->value("state", "") << "\n";
-  return s->value("state", "") == "cancelled" ? exit_code::ok : exit_code::job_not_done;
+  StatusBoard board;
+  bus.wait_until(bus.deadline(options.timeout_s), [&] {
+    board.take(statuses);
+    for (const auto& id : ids) {
+      const json* s = board.find(id);
+      if (s == nullptr || !final_state(*s)) return false;
+    }
+    return true;
+  });
+  int rc = exit_code::ok;
+  for (const auto& id : ids) {
+    const json* s = board.find(id);
+    if (s == nullptr || !final_state(*s)) {
+      std::cerr << "winnow cancel: no final state for job " << id << " within " << options.timeout_s
+                << " s; the cancel stays on the bus while this process runs — check `winnow status " << id << "`\n";
+      rc = std::max(rc, exit_code::no_answer);
+      continue;
+    }
+    std::cout << id << " " << s->value("state", "") << "\n";
+    if (s->value("state", "") != "cancelled") rc = std::max(rc, exit_code::job_not_done);
+  }
+  return rc;
 }
 
 int result(const Options& options, const std::string& id, bool as_json, bool with_curve, bool wait) {

@@ -5,6 +5,7 @@
 // saying what to do.
 
 #include "client_bus.hpp"
+#include "job_filter.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -30,10 +31,14 @@ struct SubmitArgs {
 
 int submit(const Options& options, const SubmitArgs& args);
 int put_crop_set(const Options& options, const std::string& file);
-int status(const Options& options, const std::vector<std::string>& job_ids, bool json);
-int list(const Options& options, bool json);
-int watch(const Options& options, const std::string& job_id, bool plain);
-int cancel(const Options& options, const std::string& job_id, const std::string& reason);
+int status(const Options& options, const std::vector<std::string>& job_ids, const JobFilter& filter, bool json);
+int list(const Options& options, const JobFilter& filter, bool json);
+/// The live curve and progress until the job ends; `json`: one JSON line per update instead
+/// ({"job_id", "state", "phase", "progress", "simulated_s", "eta_s", "S", "points"}), then the
+/// result as one line {"result": …} (the `ros2 action send_goal --feedback` of winnow).
+int watch(const Options& options, const std::string& job_id, bool plain, bool json = false);
+/// Cancels every job named; exit ok when each ended cancelled.
+int cancel(const Options& options, const std::vector<std::string>& job_ids, const std::string& reason);
 int result(const Options& options, const std::string& job_id, bool json, bool with_curve, bool wait);
 /// JSON lines of crop sets (or job documents) on stdin → one JSON line each on stdout, in input
 /// order. All lines are submitted at once; `parallel` is reserved.

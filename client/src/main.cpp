@@ -2,18 +2,29 @@
 // winnow: the client CLI of the winnow service (README "Client CLI").
 #include "archive_commands.hpp"
 #include "bus_commands.hpp"
+#include "completion.hpp"
 #include "exit_codes.hpp"
 #include "study_commands.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <iostream>
+
+namespace {
+std::int64_t now_unix_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace winnow::client;
   CLI::App app{"winnow — submit, watch and analyse DEM separation experiments on winnowd servers"};
   app.set_version_flag("--version", "winnow " WINNOW_VERSION);
   app.require_subcommand(1);
+  // Defaults in --help; global options (--domain, --timeout) also after the subcommand.
+  app.option_defaults()->always_capture_default();
+  app.fallthrough();
   Options options;
   app.add_option("-d,--domain", options.domain_id, "DDS domain id (default $WINNOW_DOMAIN or 0)")
       ->envname("WINNOW_DOMAIN")
@@ -36,20 +47,38 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> status_ids;
   bool json = false, plain = false, curve = false, wait = false;
+  JobFilter filter;
+  std::string since;
+  const std::vector<std::string> states{"queued", "running", "done", "failed", "cancelled", "rejected"};
+  auto add_filters = [&](CLI::App* cmd, bool with_owner) {
+    cmd->add_option("--state", filter.state, "only jobs in this state")->check(CLI::IsMember(states));
+    if (with_owner) cmd->add_option("--owner", filter.owner, "only jobs of this owner");
+    cmd->add_option("--since", since, "only jobs updated (history: finished) since: an age (30s, 10min, 2h, 3d) or a UTC time (2026-12-15T09:00:00Z)");
+  };
   auto* status_cmd = app.add_subcommand("status", "state of jobs (all known when no id is given)");
   status_cmd->add_option("job_ids", status_ids, "job ids");
   status_cmd->add_flag("--json", json, "one JSON object per line");
+  add_filters(status_cmd, false);
 
   auto* list_cmd = app.add_subcommand("list", "servers and every job they report");
   list_cmd->add_flag("--json", json, "one JSON object per line");
+  add_filters(list_cmd, false);
+
+  std::string history_archive = "winnow-archive";
+  auto* history_cmd = app.add_subcommand("history", "finished jobs read from an archive folder, beyond the servers' retention (like sacct)");
+  history_cmd->add_option("--archive", history_archive, "the servers' archive folder");
+  history_cmd->add_flag("--json", json, "one JSON object per line");
+  add_filters(history_cmd, true);
 
   std::string job_id, reason, format = "csv", archive, output, preset, settings_file, design;
   auto* watch_cmd = app.add_subcommand("watch", "live curve S(t) and progress until the job ends");
   watch_cmd->add_option("job_id", job_id)->required();
   watch_cmd->add_flag("--plain", plain, "no redrawing (for logs)");
+  watch_cmd->add_flag("--json", json, "one JSON line per update, then {\"result\": …}");
 
-  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a queued or running job");
-  cancel_cmd->add_option("job_id", job_id)->required();
+  std::vector<std::string> cancel_ids;
+  auto* cancel_cmd = app.add_subcommand("cancel", "cancel queued or running jobs");
+  cancel_cmd->add_option("job_ids", cancel_ids, "job ids")->required();
   cancel_cmd->add_option("--reason", reason, "why (shown in the status)");
 
   auto* result_cmd = app.add_subcommand("result", "fit and curve of a finished job");
@@ -103,18 +132,35 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--tolerance", tolerance, "envelope tolerance in S")->check(CLI::NonNegativeNumber);
   compare_cmd->add_flag("--json", json, "as JSON");
 
+  std::string completion_shell;
+  auto* completion_cmd = app.add_subcommand("completion", "print a shell completion script: source <(winnow completion bash)");
+  completion_cmd->add_option("shell", completion_shell, "the shell")->required()->check(CLI::IsMember({"bash"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? exit_code::ok : exit_code::usage;
   }
+  if (!since.empty()) {
+    std::string error;
+    filter.since_ns = parse_since(since, now_unix_ns(), error);
+    if (!filter.since_ns) {
+      std::cerr << "winnow: " << error << "\n";
+      return exit_code::usage;
+    }
+  }
+  if (completion_cmd->parsed()) {
+    std::cout << bash_completion(app, "winnow");
+    return exit_code::ok;
+  }
   try {
     if (submit_cmd->parsed()) return submit(options, submit_args);
-    if (status_cmd->parsed()) return status(options, status_ids, json);
-    if (list_cmd->parsed()) return list(options, json);
-    if (watch_cmd->parsed()) return watch(options, job_id, plain);
-    if (cancel_cmd->parsed()) return cancel(options, job_id, reason);
+    if (status_cmd->parsed()) return status(options, status_ids, filter, json);
+    if (list_cmd->parsed()) return list(options, filter, json);
+    if (history_cmd->parsed()) return history(history_archive, filter, json);
+    if (watch_cmd->parsed()) return watch(options, job_id, plain, json);
+    if (cancel_cmd->parsed()) return cancel(options, cancel_ids, reason);
     if (result_cmd->parsed()) return result(options, job_id, json, curve, wait);
     if (export_cmd->parsed()) return export_curve(options, job_id, format, archive, output);
     if (crop_cmd->parsed()) return put_crop_set(options, crop_file);

@@ -14,13 +14,15 @@ CommandLine parse_command_line(int argc, char** argv) {
   std::string config_file, server_id, archive_dir, log_level, log_file;
   int domain = -1, workers = -1, threads_per_job = -1;
   bool print_default = false, check_only = false;
+  // Each flag overrides its configuration field; the defaults are the embedded configuration's
+  // (winnowd --print-default-config), told here.
   app.add_option("-c,--config", config_file, "JSON configuration file (over the embedded default)");
-  app.add_option("-d,--domain", domain, "DDS domain id (0..232)");
+  app.add_option("-d,--domain", domain, "DDS domain id (0..232; default 0)");
   app.add_option("--server-id", server_id, "server id (default: host name); keep it across restarts");
-  app.add_option("--archive-dir", archive_dir, "folder of the HDF5 archive, journal and log");
-  app.add_option("-w,--workers", workers, "jobs in parallel (0 = one per core)");
-  app.add_option("--threads-per-job", threads_per_job, "engine threads of one job");
-  app.add_option("-l,--log-level", log_level, "trace, debug, info, warn, error, critical or off");
+  app.add_option("--archive-dir", archive_dir, "folder of the HDF5 archive, journal and log (default ./winnow-archive)");
+  app.add_option("-w,--workers", workers, "jobs in parallel (0 = one per core; default 0)");
+  app.add_option("--threads-per-job", threads_per_job, "engine threads of one job (default 1)");
+  app.add_option("-l,--log-level", log_level, "trace, debug, info, warn, error, critical or off (default info)");
   app.add_option("--log-file", log_file, "log file ('-' = console only)");
   app.add_flag("--print-default-config", print_default, "print the embedded default configuration and exit");
   app.add_flag("--check", check_only, "load and validate the configuration, print it, and exit");
@@ -28,7 +30,9 @@ CommandLine parse_command_line(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    out.exit_code = app.exit(e);
+    // --help and --version exit 0; a bad argument exits 2, as in winnow and winnow-run (README
+    // "Exit codes"), not CLI11's own codes (105, 109, …).
+    out.exit_code = app.exit(e) == 0 ? 0 : 2;
     return out;
   }
   if (print_default) {

@@ -12,6 +12,6 @@ int main(int argc, char** argv) {
     return winnow::server::Server(std::move(*command_line.config)).run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "winnowd: %s\n", e.what());
-    return 3;
+    return 4;  // DDS, journal or archive folder: README "Exit codes"
   }
 }

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # The client's offline commands against real HDF5 archives, its tables and its result display (no bus needed).
-add_executable(client_compare_tests compare_test.cpp replicates_test.cpp text_format_test.cpp analyse_test.cpp)
+add_executable(client_compare_tests compare_test.cpp replicates_test.cpp text_format_test.cpp analyse_test.cpp job_filter_test.cpp)
 target_link_libraries(client_compare_tests PRIVATE winnow_client GTest::gtest_main)
 winnow_target_defaults(client_compare_tests)
 gtest_discover_tests(client_compare_tests PROPERTIES LABELS "unit")
@@ -13,3 +13,7 @@ foreach(bad abc 300 -1 1e3)
   set_tests_properties(client_domain_env.${bad} PROPERTIES LABELS "unit"
                        PASS_REGULAR_EXPRESSION "--domain: Value ${bad} not in range 0 to 232.*exit=2")
 endforeach()
+
+# Shell completion from the command line's own definition, exercised in bash.
+add_test(NAME client_completion.bash COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/completion_test.sh $<TARGET_FILE:winnow_cli>)
+set_tests_properties(client_completion.bash PROPERTIES LABELS "unit")

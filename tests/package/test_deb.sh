@@ -30,7 +30,8 @@ root=$WORK/root
 dpkg-deb -x "$deb" "$root"
 for f in usr/bin/winnowd usr/bin/winnow usr/bin/winnow-run etc/winnow/winnowd.json lib/systemd/system/winnowd.service \
          usr/lib/sysusers.d/winnow.conf usr/share/man/man1/winnow.1.gz usr/share/man/man1/winnowd.1.gz \
-         usr/share/man/man1/winnow-run.1.gz usr/share/doc/winnow/fields.md usr/share/doc/winnow/examples/jobs/tiny.json; do
+         usr/share/man/man1/winnow-run.1.gz usr/share/doc/winnow/fields.md usr/share/doc/winnow/examples/jobs/tiny.json \
+         usr/share/bash-completion/completions/winnow; do
   [[ -e $root/$f ]] || fail "the package lacks /$f"
 done
 # The programs as installed.
@@ -51,6 +52,9 @@ grep -q "Creating user 'winnow'" <<<"$out" || fail "sysusers would not create th
 for p in winnow winnowd winnow-run; do
   zcat "$root/usr/share/man/man1/$p.1.gz" | grep -q "^\.TH \"\?$(tr a-z A-Z <<<"$p")" || fail "man page of $p"
 done
+# The installed completion is the program's own and loads in bash.
+bash -c "source '$root/usr/share/bash-completion/completions/winnow' && complete -p winnow" >/dev/null || fail "the bash completion does not load"
+cmp -s "$root/usr/share/bash-completion/completions/winnow" <("$root/usr/bin/winnow" completion bash) || fail "the installed completion is not winnow's"
 # deploy/winnowd.json is the embedded default, field for field.
 python3 - "$SOURCE_DIR/deploy/winnowd.json" "$root/usr/bin/winnowd" <<'PY' || fail "deploy/winnowd.json is not winnowd's embedded default"
 import json, subprocess, sys

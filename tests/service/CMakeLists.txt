@@ -45,6 +45,7 @@ set(_service_tests
   cancel_early:135
   drain_cpu:136
   presets:137
+  cli:138
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
