@@ -22,7 +22,11 @@ for path in sorted(glob.glob(os.path.join(src, "examples/experiments/*.json")) +
         continue  # a crop set, not a job document
     else:
         documents.append((path, doc))
-assert len(documents) >= 6, documents
+# The eval example of the README: each line of examples/eval/sets.jsonl over its settings file.
+eval_settings = json.load(open(os.path.join(src, "examples/eval/settings.json")))
+for i, line in enumerate(open(os.path.join(src, "examples/eval/sets.jsonl"))):
+    documents.append((f"examples/eval/sets.jsonl line {i + 1}", {"preset": "small", "crop": json.loads(line), "settings": eval_settings}))
+assert len(documents) >= 9, documents
 for name, doc in documents:
     errors = sorted(validator.iter_errors(doc), key=str)
     assert not errors, f"{name}: {errors[0].message} at {list(errors[0].path)}"
