@@ -5,9 +5,12 @@
 #include "winnow/analysis/input_error.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace winnow::analysis {
 namespace {
@@ -39,6 +42,34 @@ std::optional<double> parse_number(std::string_view field) {
 
 }  // namespace
 
+namespace {
+
+std::vector<std::string_view> split(std::string_view line, char separator) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t at = line.find(separator, start);
+    fields.push_back(trim(line.substr(start, at == std::string_view::npos ? line.npos : at - start)));
+    if (at == std::string_view::npos) break;
+    start = at + 1;
+  }
+  return fields;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// The header names a column may have: the time, and the separated fraction.
+bool is_time_name(const std::string& n) { return n == "t" || n == "t_s" || n == "t [s]" || n == "time" || n == "time_s"; }
+bool is_fraction_name(const std::string& n) {
+  return n == "s" || n == "fraction" || n == "separated_fraction" || n == "s [-]" || n == "s [1]";
+}
+
+}  // namespace
+
 SampledCurve parse_curve_csv(std::string_view text) {
   SampledCurve curve;
   std::vector<std::string> errors;
@@ -47,6 +78,27 @@ SampledCurve parse_curve_csv(std::string_view text) {
     if (errors.size() < max_listed_errors) errors.push_back(std::move(message));
     else ++suppressed;
   };
+  // The separator: ',' or, as spreadsheets in decimal-comma locales write, ';' (its numbers may
+  // then have decimal commas). Chosen by the first line that is not a comment.
+  char separator = ',';
+  for (std::size_t pos = 0; pos < text.size();) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    const std::string_view line = trim(text.substr(pos, end - pos));
+    pos = end + 1;
+    if (line.empty() || line.front() == '#') continue;
+    if (line.find(';') != std::string_view::npos) separator = ';';
+    break;
+  }
+  const auto number_of = [&](std::string_view field) {
+    if (separator != ';') return parse_number(field);
+    std::string dotted(field);
+    std::replace(dotted.begin(), dotted.end(), ',', '.');
+    return parse_number(dotted);
+  };
+  // The columns: t and S are the first two, unless a header names them (t / t_s / time and
+  // S / fraction / separated_fraction, in any case): then those, wherever they are.
+  std::size_t t_column = 0, s_column = 1, columns = 2;
+  bool by_header = false;
   std::size_t line_no = 0;
   std::size_t last_row_line = 0;
   bool seen_first = false;
@@ -59,31 +111,44 @@ SampledCurve parse_curve_csv(std::string_view text) {
     if (line.empty() || line.front() == '#') continue;
     const std::string where = "line " + std::to_string(line_no);
 
-    std::vector<std::string_view> fields;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? line.npos
-                                                                              : comma - start)));
-      if (comma == std::string_view::npos) break;
-      start = comma + 1;
-    }
+    const std::vector<std::string_view> fields = split(line, separator);
     const bool first = !seen_first;
     seen_first = true;
-    if (fields.size() != 2) {
-      fail(where + ": " + std::to_string(fields.size()) + " field(s) '" + std::string(line) +
-           "'; expected 2 (t,S)");
+    if (first) {
+      bool numeric = true;
+      for (const auto f : fields) numeric = numeric && number_of(f).has_value();
+      if (!numeric) {  // the header
+        std::optional<std::size_t> t_at, s_at;
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+          const std::string name = lower(fields[i]);
+          if (!t_at && is_time_name(name)) t_at = i;
+          if (!s_at && is_fraction_name(name)) s_at = i;
+        }
+        if (t_at && s_at) {
+          t_column = *t_at;
+          s_column = *s_at;
+          columns = fields.size();
+          by_header = true;
+        } else if (fields.size() != 2) {
+          fail(where + ": header '" + std::string(line) +
+               "' names no time column (t, t_s, time) and no S column (S, fraction, separated_fraction)");
+        }
+        continue;
+      }
+    }
+    if (fields.size() != columns) {
+      fail(where + ": " + std::to_string(fields.size()) + " field(s) '" + std::string(line) + "'; expected " +
+           std::to_string(columns) + (by_header ? " (as the header)" : " (t,S)"));
       continue;
     }
-    const auto t = parse_number(fields[0]);
-    const auto s = parse_number(fields[1]);
-    if (first && (!t || !s)) continue;  // the header
+    const auto t = number_of(fields[t_column]);
+    const auto s = number_of(fields[s_column]);
     if (!t) {
-      fail(where + ": t = '" + std::string(fields[0]) + "' is not a number");
+      fail(where + ": t = '" + std::string(fields[t_column]) + "' is not a number");
       continue;
     }
     if (!s) {
-      fail(where + ": S = '" + std::string(fields[1]) + "' is not a number");
+      fail(where + ": S = '" + std::string(fields[s_column]) + "' is not a number");
       continue;
     }
     if (!std::isfinite(*t) || !std::isfinite(*s)) {

@@ -34,6 +34,29 @@ TEST(Comparison, ParsesCsvWithAndWithoutHeader) {
   EXPECT_EQ(wa::parse_curve_csv("time_s , separated\n0,0\n1e-1,2.5e-1").t_s[1], 0.1);
 }
 
+TEST(Comparison, HeaderSelectsTheColumnsWhereverTheyAre) {
+  // A lab export with more columns: S and t found by name, in any case and position.
+  const auto c = wa::parse_curve_csv("sample,Fraction,T_S,mass_g\n1,0,0,0\n2,0.4,0.5,3.1\n3,0.9,1.0,6.5\n");
+  EXPECT_EQ(c.t_s, (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_EQ(c.fraction, (std::vector<double>{0.0, 0.4, 0.9}));
+  // winnow's own export header.
+  EXPECT_EQ(wa::parse_curve_csv("t_s,S\n0,0\n1,0.5").fraction[1], 0.5);
+  // A row short of the header's columns is named.
+  EXPECT_NE(parse_errors("run,t,S\n1,0,0\n2,0.5\n").find("line 3: 2 field(s) '2,0.5'; expected 3 (as the header)"),
+            std::string::npos)
+      << parse_errors("run,t,S\n1,0,0\n2,0.5\n");
+  // Three columns and no t or S among them: said, not guessed.
+  EXPECT_NE(parse_errors("a,b,c\n0,0,0\n1,1,1\n").find("names no time column"), std::string::npos);
+}
+
+TEST(Comparison, SemicolonSeparatedWithDecimalCommas) {
+  // As a spreadsheet in a decimal-comma locale writes it.
+  const auto c = wa::parse_curve_csv("t;S\n0;0\n0,5;0,25\n1,0;0,75\n");
+  EXPECT_EQ(c.t_s, (std::vector<double>{0.0, 0.5, 1.0}));
+  EXPECT_EQ(c.fraction, (std::vector<double>{0.0, 0.25, 0.75}));
+  EXPECT_EQ(wa::parse_curve_csv("0;0\n1.5;0.5\n").t_s[1], 1.5);  // decimal points stay points
+}
+
 TEST(Comparison, BadCsvIsRejectedNamingTheLine) {
   EXPECT_NE(parse_errors("t,S\n0,0\n0.5,0.3\n0.4,0.5\n").find(
                 "line 4: t = 0.4 s is not after t = 0.5 s on line 3; expected strictly increasing"),

@@ -37,7 +37,8 @@ assert feedback and all(f["job_id"] == sys.argv[2] and 0.0 <= f["progress"] <= 1
 assert last["result"]["state"] == "done" and last["result"]["job_id"] == sys.argv[2], last
 print(f"watch --json: {len(feedback)} feedback lines, then the result")
 PY
-d=$(client submit --file "$tiny" --owner bob --wait 2>/dev/null | head -1) || fail "submit d"
+client submit --file "$tiny" --owner bob --wait >"$work/d.txt" 2>/dev/null || fail "submit d"
+d=$(head -1 "$work/d.txt")
 # history: both done jobs from the archive folder; --owner and --since select.
 client history --archive "$work/s1" --json >"$work/history.jsonl" 2>/dev/null || fail "history exited $?"
 [[ $(jq -r .job_id "$work/history.jsonl" | sort | tr '\n' ' ') == "$(printf '%s\n' "$c" "$d" | sort | tr '\n' ' ')" ]] || fail "history: $(cat "$work/history.jsonl")"

@@ -30,8 +30,11 @@ struct SampledCurve {
   std::vector<double> fraction;  ///< separated fraction S in [0, 1]
 };
 
-/// Parses "t,S" CSV text. Throws InputError naming each bad line: non-numeric or non-finite
-/// field, wrong field count, t < 0, time not increasing, S outside [0, 1], fewer than 2 rows.
+/// Parses "t,S" CSV text: the first two columns, or the columns a header names (t, t_s, time;
+/// S, fraction, separated_fraction; any case, any position, other columns ignored), separated by
+/// ',' or by ';' (then decimal commas are read too). Throws InputError naming each bad line:
+/// non-numeric or non-finite field, wrong field count, t < 0, time not increasing, S outside
+/// [0, 1], fewer than 2 rows.
 [[nodiscard]] SampledCurve parse_curve_csv(std::string_view text);
 
 /// Throws InputError unless `curve` has ≥ 2 points, equal lengths, finite values and strictly
