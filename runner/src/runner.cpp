@@ -264,8 +264,8 @@ int run(const std::vector<std::string>& args) {
   double bend_span_m = 0.0, bend_load_n = 0.0;
   app.add_flag("--bending-test", bend, "run the virtual 3-point bending test of the scenario's straw instead");
   app.add_option("--segments", bend_segments, "bending test: segments of the test straw (even, >= 12 for 2 %)")->capture_default_str();
-  app.add_option("--span", bend_span_m, "bending test: support span [m] (default 0.8 L)");
-  app.add_option("--load", bend_load_n, "bending test: mid-span load [N] (default: 1 % deflection)");
+  app.add_option("--span-m", bend_span_m, "bending test: support span [m] (default 0.8 L)");
+  app.add_option("--load-n", bend_load_n, "bending test: mid-span load [N] (default: 1 % deflection)");
   bool bulk = false, bulk_periodic = false;
   std::size_t bulk_kernels = 2000;
   app.add_flag("--bulk-density-test", bulk, "pour the scenario's kernels on a closed floor and measure the bulk density instead");
