@@ -45,7 +45,7 @@ def rmse_of(r, crop, t_meas, s_meas):
         print(f"rejected {crop}: {r.get('error') or r.get('reason') or r.get('state')}", file=sys.stderr)
         return 1.0
     t_sim = np.array(r["curve"]["t_s"])
-    s_sim = np.array(r["curve"]["fraction"])
+    s_sim = np.array(r["curve"]["S"])
     return float(np.sqrt(np.mean((np.interp(t_meas, t_sim, s_sim) - s_meas) ** 2)))
 
 

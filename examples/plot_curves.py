@@ -166,7 +166,7 @@ def run_response(run, response, at_s):
         return None, f"state {run.get('state')}"
     if response == "S":
         curve = run.get("curve") or {}
-        t, s = curve.get("t_s") or [], curve.get("fraction") or curve.get("S") or []
+        t, s = curve.get("t_s") or [], curve.get("S") or curve.get("fraction") or []  # "fraction": a sweep file before 0.1
         if not t or len(t) != len(s):
             return None, "no curve"
         if at_s > t[-1]:

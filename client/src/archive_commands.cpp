@@ -40,7 +40,7 @@ int export_curve(const Options& options, const std::string& id, const std::strin
                       {"rmse", record.fit.rmse}, {"t80_fit_s", record.fit.t80_fit_s}, {"t80_raw_s", record.fit.t80_raw_s}}},
              {"crop", json::parse(record.crop_json)},
              {"settings", json::parse(record.settings_json)},
-             {"curve", {{"t_s", record.t_s}, {"fraction", record.fraction}}}};
+             {"curve", {{"t_s", record.t_s}, {"S", record.fraction}}}};
     } catch (const std::exception& e) {
       std::cerr << "winnow export: " << e.what() << "\n";
       return exit_code::bus_error;
@@ -73,7 +73,7 @@ int export_curve(const Options& options, const std::string& id, const std::strin
     stream << "t_s,S\n" << std::setprecision(17);
     const auto& c = out["curve"];
     for (std::size_t i = 0; i < c["t_s"].size(); ++i) {
-      stream << c["t_s"][i].get<double>() << "," << c["fraction"][i].get<double>() << "\n";
+      stream << c["t_s"][i].get<double>() << "," << c["S"][i].get<double>() << "\n";
     }
   }
   return exit_code::ok;

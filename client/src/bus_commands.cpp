@@ -434,7 +434,7 @@ int result(const Options& options, const std::string& id, bool as_json, bool wit
               << fit_summary(*found);
     if (with_curve) {
       const auto& c = (*found)["curve"];
-      for (std::size_t i = 0; i < c["t_s"].size(); ++i) std::cout << c["t_s"][i] << "," << c["fraction"][i] << "\n";
+      for (std::size_t i = 0; i < c["t_s"].size(); ++i) std::cout << c["t_s"][i] << "," << c["S"][i] << "\n";
     }
   }
   return found->value("state", "") == "done" ? exit_code::ok : exit_code::job_not_done;

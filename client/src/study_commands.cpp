@@ -201,10 +201,12 @@ struct RunCurve {
 std::optional<RunCurve> curve_of(const json& run) {
   if (!run.contains("curve") || !run["curve"].is_object()) return std::nullopt;
   const json& c = run["curve"];
-  if (!c.contains("t_s") || !c.contains("fraction") || !c["t_s"].is_array() || !c["fraction"].is_array()) return std::nullopt;
+  // "S"; a sweep file written before the names were made one has "fraction".
+  const char* s_key = c.contains("S") ? "S" : "fraction";
+  if (!c.contains("t_s") || !c.contains(s_key) || !c["t_s"].is_array() || !c[s_key].is_array()) return std::nullopt;
   RunCurve curve;
   for (const auto& x : c["t_s"]) curve.t_s.push_back(x.is_number() ? x.get<double>() : std::nan(""));
-  for (const auto& x : c["fraction"]) curve.fraction.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+  for (const auto& x : c[s_key]) curve.fraction.push_back(x.is_number() ? x.get<double>() : std::nan(""));
   if (curve.t_s.empty() || curve.t_s.size() != curve.fraction.size()) return std::nullopt;
   return curve;
 }

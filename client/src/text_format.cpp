@@ -76,7 +76,7 @@ void print_status_line(const json& s) {
             << std::setw(11) << s.value("phase", "") << std::right << std::setw(5)
             << static_cast<int>(std::lround(100 * s.value("progress", 0.0))) << "%  sim " << std::setw(6)
             << number(s.value("simulated_s", 0.0), 3) << " s  wall " << std::setw(6) << number(s.value("wall_s", 0.0), 3)
-            << " s  S " << std::setw(5) << number(s.value("separated_fraction", 0.0), 3) << "  " << s.value("server_id", "");
+            << " s  S " << std::setw(5) << number(s.value("S", 0.0), 3) << "  " << s.value("server_id", "");
   const std::string reason = s.value("reason", "");
   if (!reason.empty()) std::cout << "  (" << reason << ")";
   std::cout << "\n";

@@ -226,7 +226,7 @@ json to_json(const JobResult& result, bool with_curve) {
            {"reached_stop_fraction", result.reached_stop_fraction},
            {"points", result.t_s._length}};
   if (with_curve) {
-    out["curve"] = {{"t_s", to_vector(result.t_s)}, {"fraction", to_vector(result.fraction)}};
+    out["curve"] = {{"t_s", to_vector(result.t_s)}, {"S", to_vector(result.fraction)}};
   }
   return out;
 }
@@ -240,7 +240,7 @@ json to_json(const JobStatus& status) {
               {"simulated_s", status.simulated_s},
               {"wall_s", status.wall_s},
               {"eta_s", status.eta_s},
-              {"separated_fraction", status.separated_fraction},
+              {"S", status.separated_fraction},
               {"steps", status.steps},
               {"server_id", std::string(text(status.server_id))},
               {"attempt", status.attempt},

@@ -75,7 +75,7 @@ class AnalyseTest : public ::testing::Test {
       if (!f.t80_fit_s) m_lacking.push_back(id);
       m_sweep["runs"].push_back({{"index", run.index}, {"coded", run.coded}, {"values", run.values},
                                  {"seed", run.seed}, {"centre", run.centre}, {"job_id", id}, {"state", "done"},
-                                 {"fit", fit}, {"curve", {{"t_s", t}, {"fraction", s}}},
+                                 {"fit", fit}, {"curve", {{"t_s", t}, {"S", s}}},
                                  {"reached_stop_fraction", false}});
     }
   }

@@ -18,7 +18,7 @@ import json, sys, math
 bus = json.load(open(sys.argv[1])); h5 = json.load(open(sys.argv[2]))
 assert h5["job_id"] == bus["job_id"] and h5["jobs_in_file"] == 1
 assert bus["curve"]["t_s"] == h5["curve"]["t_s"], "t differs"
-assert bus["curve"]["fraction"] == h5["curve"]["fraction"], "S differs"
+assert bus["curve"]["S"] == h5["curve"]["fraction"], "S differs"  # the probe reads the HDF5 file with its own names
 assert len(bus["curve"]["t_s"]) > 10, "curve too short"
 for k in ("a", "b", "r2", "rmse", "t80_fit_s", "t80_raw_s"):
     x, y = bus["fit"][k], h5["fit"][k]
@@ -41,7 +41,7 @@ import json, sys
 bus = json.load(open(sys.argv[1]))
 lines = [json.loads(l) for l in open(sys.argv[2])]
 run = [l for l in lines if l["type"] == "result"][0]["fit"]
-assert [l["S"] for l in lines if l["type"] == "sample"] == bus["curve"]["fraction"], "the curves differ"
+assert [l["S"] for l in lines if l["type"] == "sample"] == bus["curve"]["S"], "the curves differ"
 for k in ("a", "b", "r2", "rmse", "t80_fit_s"):
     assert bus["fit"][k] == run["weibull"][k], ("weibull", k, bus["fit"][k], run["weibull"][k])
 assert bus["fit"]["t80_raw_s"] == run["t80_raw_s"]
