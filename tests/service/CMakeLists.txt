@@ -44,6 +44,9 @@ set(_service_tests
   drain:134
   cancel_early:135
   drain_cpu:136
+  claims_bounded:150
+  duplicate_id:151
+  late_retention:152
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

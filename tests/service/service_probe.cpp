@@ -11,6 +11,9 @@
 //                                            naming its field and the servers still work (below)
 //   service_probe cancel-early DOMAIN COUNT PREFIX   COUNT jobs, each cancelled microseconds after its
 //                                            request; exit 0 when every one ends cancelled
+//   service_probe claims DOMAIN SECONDS      listens to JobClaim for SECONDS (transient-local: the
+//                                            history too) and prints the claim instances still alive
+//                                            (issue 10, defect 8: bounded claims)
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -511,6 +514,42 @@ int cancel_early(std::uint32_t domain, int count, const std::string& prefix) {
   return not_cancelled.empty() ? 0 : 1;
 }
 
+// The JobClaim instances alive on the bus: a late reader gets every instance a writer still holds
+// (transient-local), so after SECONDS the instances whose last state is alive are what every
+// server keeps registered. Prints {"alive", "alive_by_state", "instances"}; exit 0.
+int claims(std::uint32_t domain, double seconds) {
+  namespace msg = winnow::msg;
+  msg::use_loopback_unless_configured();
+  winnow::dds::DomainParticipant participant(domain);
+  const msg::Topics topics(participant);
+  winnow::dds::DataReader<msg::JobClaim> reader(participant, topics.claim, msg::claim_qos());
+  struct Instance {
+    bool alive = false;
+    std::string state;
+  };
+  std::map<std::string, Instance> instances;  // job id + NUL + server id → last news
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    reader.take([&](const msg::JobClaim& claim, const dds_sample_info_t& info) {
+      auto& it = instances[std::string(msg::text(claim.job_id)) + '\0' + std::string(msg::text(claim.server_id))];
+      it.alive = info.instance_state == DDS_IST_ALIVE;
+      if (info.valid_data) {
+        it.state = claim.state == winnow_msg_CLAIM_DONE ? "done" : claim.state == winnow_msg_CLAIM_OWNER ? "owner" : "bid";
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::map<std::string, int> by_state;
+  int alive = 0;
+  for (const auto& [key, it] : instances) {
+    if (!it.alive) continue;
+    ++alive;
+    ++by_state[it.state];
+  }
+  std::cout << json{{"alive", alive}, {"alive_by_state", by_state}, {"instances", instances.size()}}.dump() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -523,6 +562,8 @@ int main(int argc, char** argv) {
   if (args.size() == 4 && args[0] == "cancel-early") {
     return cancel_early(static_cast<std::uint32_t>(std::stoul(args[1])), std::stoi(args[2]), args[3]);
   }
-  std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX\n";
+  if (args.size() == 3 && args[0] == "claims") return claims(static_cast<std::uint32_t>(std::stoul(args[1])), std::stod(args[2]));
+  std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX"
+               " | claims DOMAIN SECONDS\n";
   return 2;
 }
