@@ -63,6 +63,7 @@ Bus::Bus(const ServerConfig& config, spdlog::logger& log)
     : m_config(config),
       m_log(log),
       m_started_ns(unix_ns()),
+      m_self{host_name(), static_cast<std::int64_t>(getpid()), m_started_ns, true},
       m_participant(config.domain_id),
       m_topics(m_participant),
       m_crop_set_reader(m_participant, m_topics.crop_set, msg::crop_set_qos()),
@@ -105,6 +106,15 @@ void Bus::take_requests_from_now(bool taking) {
 void Bus::wait(std::chrono::milliseconds timeout) {
   (void)m_waitset.wait(timeout);
   (void)m_wake.take_triggered();
+}
+
+ServerProcess Bus::process_of(const msg::ServerInfo& info, const dds_sample_info_t& sample_info) const {
+  ServerProcess p;
+  p.host = shown(msg::text(info.host), 100);
+  p.pid = info.pid;
+  p.started_ns = info.started_unix_ns;
+  p.fresh = sample_info.source_timestamp >= m_started_ns;
+  return p;
 }
 
 bool Bus::acceptable_name(std::string_view what, std::string_view field, std::string_view value) const {
@@ -230,7 +240,7 @@ void Bus::publish_result(const std::string& id, JobState state, const std::strin
 }
 
 void Bus::publish_info(const ServerInfoFacts& facts) {
-  const std::string host = host_name();
+  const std::string& host = m_self.host;
   const std::string version = winnow_version;
   const std::string lifecycle(to_string(facts.state));
   const std::string archive_dir = std::filesystem::absolute(m_config.archive_dir).string();
@@ -239,7 +249,7 @@ void Bus::publish_info(const ServerInfoFacts& facts) {
   msg::ServerInfo info{};
   info.server_id = mutable_text(m_config.server_id);
   info.host = mutable_text(host);
-  info.pid = static_cast<std::int32_t>(getpid());
+  info.pid = static_cast<std::int32_t>(m_self.pid);
   info.version = mutable_text(version);
   info.state = mutable_text(lifecycle);
   info.workers = m_config.resolved_workers();
@@ -285,13 +295,16 @@ void Bus::dispose(const std::string& id) {
   (void)dds_dispose(m_result_writer.handle(), &result);
   (void)dds_unregister_instance(m_result_writer.handle(), &result);
   (void)dds_unregister_instance(m_sample_writer.handle(), &sample);
-  if (m_config.share_work) {
-    msg::JobClaim claim{};
-    claim.job_id = mutable_text(id);
-    claim.server_id = mutable_text(m_config.server_id);
-    (void)dds_dispose(m_claim_writer.handle(), &claim);
-    (void)dds_unregister_instance(m_claim_writer.handle(), &claim);
-  }
+}
+
+void Bus::retract_claim(const std::string& id) {
+  msg::JobClaim claim{};
+  claim.job_id = mutable_text(id);
+  claim.server_id = mutable_text(m_config.server_id);
+  // Disposed first, so every reader hears the claim end (a bid lapses there), then unregistered,
+  // so the transient-local writer drops the instance. An error means no such instance: ignored.
+  (void)dds_dispose(m_claim_writer.handle(), &claim);
+  (void)dds_unregister_instance(m_claim_writer.handle(), &claim);
 }
 
 }  // namespace winnow::server

@@ -36,6 +36,15 @@ struct ServerInfoFacts {
   std::vector<std::string> crop_sets;
 };
 
+/// The process behind a ServerInfo sample: two samples with one server id but another process
+/// are two servers with the same id. `fresh`: written after this server started.
+struct ServerProcess {
+  std::string host;
+  std::int64_t pid = 0;
+  std::int64_t started_ns = 0;
+  bool fresh = false;
+};
+
 /// One JobClaim sample of another server, in plain values.
 struct ClaimNews {
   std::string job_id;
@@ -62,17 +71,38 @@ class Bus {
   // --- what arrives (each calls fn for every valid sample taken)
   template <class Fn>
   void take_crop_sets(Fn&& fn) { take_valid(m_crop_set_reader, fn); }
-  template <class Fn>
-  void take_requests(Fn&& fn) { take_valid(m_request_reader, fn); }
+  /// fn(request) for each valid request; gone(job id) for each request that is no longer alive
+  /// (its client disposed it or went away; the ids that fit max_string_bytes).
+  template <class Fn, class Gone>
+  void take_requests(Fn&& fn, Gone&& gone) {
+    m_request_reader.take([&](const msg::JobRequest& request, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(request);
+      const std::string_view id = msg::text(request.job_id);
+      if (info.instance_state != DDS_IST_ALIVE && !id.empty() && id.size() <= m_config.max_string_bytes) {
+        gone(std::string(id));
+      }
+    });
+  }
   template <class Fn>
   void take_cancels(Fn&& fn) { take_valid(m_cancel_reader, fn); }
   /// fn(server id, alive) for each other server that appeared (alive) or went away. A server id
-  /// that is oversized or not UTF-8 is passed over (logged).
-  template <class Fn>
-  void take_peers(Fn&& fn) {
+  /// that is oversized or not UTF-8 is passed over (logged). namesake(process) for each sample
+  /// of our own server id written by another process (ServerProcess says which; README
+  /// "duplicate server ids").
+  template <class Fn, class Namesake>
+  void take_peers(Fn&& fn, Namesake&& namesake) {
     m_info_reader.take([&](const msg::ServerInfo& info, const dds_sample_info_t& sample_info) {
       const std::string_view id_view = msg::text(info.server_id);
-      if (id_view == m_config.server_id || !acceptable_name("server info", "server_id", id_view)) return;
+      if (id_view == m_config.server_id) {
+        if (sample_info.valid_data) {
+          ServerProcess other = process_of(info, sample_info);
+          if (!(other.host == m_self.host && other.pid == m_self.pid && other.started_ns == m_self.started_ns)) {
+            namesake(other);
+          }
+        }
+        return;
+      }
+      if (!acceptable_name("server info", "server_id", id_view)) return;
       const std::string id(id_view);
       if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
         fn(id, true);
@@ -81,6 +111,8 @@ class Bus {
       }
     });
   }
+  /// This process, as its ServerInfo names it.
+  [[nodiscard]] const ServerProcess& self() const { return m_self; }
   /// The other servers' claims since the last call (ids that are empty, over max_string_bytes or
   /// not UTF-8 are passed over, logged).
   [[nodiscard]] std::vector<ClaimNews> take_claims();
@@ -100,8 +132,11 @@ class Bus {
   /// Takes a job out of our transient-local status history (late readers must not get our stale
   /// status next to the owner's).
   void unregister_status(const std::string& id);
-  /// Disposes and unregisters a finished job's status, result, samples and claim (the retention).
+  /// Disposes and unregisters a finished job's status, result and samples (the retention).
   void dispose(const std::string& id);
+  /// Disposes and unregisters this server's claim on a job: a losing or finished bid, or a done
+  /// claim nobody needs any more (README "bounded claims").
+  void retract_claim(const std::string& id);
 
  private:
   /// Whether a name from a sample (`what`: "server info") fits max_string_bytes and is UTF-8; if
@@ -115,9 +150,12 @@ class Bus {
     });
   }
 
+  [[nodiscard]] ServerProcess process_of(const msg::ServerInfo& info, const dds_sample_info_t& sample_info) const;
+
   const ServerConfig& m_config;
   spdlog::logger& m_log;
   std::int64_t m_started_ns;
+  ServerProcess m_self;
   // The participant first: everything else belongs to it.
   dds::DomainParticipant m_participant;
   msg::Topics m_topics;

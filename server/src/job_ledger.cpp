@@ -256,16 +256,23 @@ std::vector<std::string> JobLedger::expired(Clock::time_point limit) {
   std::vector<std::string> ids;
   std::lock_guard lock(m_mutex);
   while (!m_finished.empty() && m_finished.front().first <= limit) {
+    m_retained.erase(m_retained.find(m_finished.front().second));
     ids.push_back(std::move(m_finished.front().second));
     m_finished.pop_front();
   }
   return ids;
 }
 
+bool JobLedger::retains(const std::string& id) const {
+  std::lock_guard lock(m_mutex);
+  return m_retained.contains(id);
+}
+
 void JobLedger::forget(const std::string& id, Clock::time_point finished_at) {
   std::lock_guard lock(m_mutex);
   m_jobs.erase(id);
   m_finished.emplace_back(finished_at, id);
+  m_retained.insert(id);
 }
 
 }  // namespace winnow::server

@@ -165,6 +165,8 @@ class JobLedger {
   [[nodiscard]] std::uint64_t done() const { return m_done.load(); }
   /// The ids of jobs finished before `limit`, taken off the retention list.
   [[nodiscard]] std::vector<std::string> expired(Clock::time_point limit);
+  /// Whether the job is on the retention list (finished here, not expired yet).
+  [[nodiscard]] bool retains(const std::string& id) const;
 
  private:
   void enqueue(const std::shared_ptr<Job>& job, const std::string& note);
@@ -179,9 +181,10 @@ class JobLedger {
   Bus& m_bus;
   spdlog::logger& m_log;
   JobQueue<Job> m_queue;
-  mutable std::mutex m_mutex;  ///< guards the three below
+  mutable std::mutex m_mutex;  ///< guards the four below
   std::map<std::string, std::shared_ptr<Job>> m_jobs;                  ///< queued or running here
   std::deque<std::pair<Clock::time_point, std::string>> m_finished;    ///< for the retention, oldest first
+  std::multiset<std::string> m_retained;                               ///< the ids in m_finished
   std::set<std::string> m_early_cancels;                               ///< cancels of ids not seen yet
   std::atomic<int> m_running{0};
   std::atomic<std::uint64_t> m_done{0};

@@ -33,7 +33,10 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <thread>
+#include <tuple>
 
 namespace winnow::server {
 
@@ -126,6 +129,10 @@ struct Server::Impl {
   std::atomic<bool> m_stop_requested{false};
   std::atomic<int> m_last_signal{0};
   std::jthread m_signal_thread;
+  /// Samples seen of each other process with our server id (README "duplicate server ids").
+  std::map<std::tuple<std::int64_t, std::string, std::int64_t>, int> m_namesakes;
+  std::set<std::tuple<std::int64_t, std::string, std::int64_t>> m_reported;  ///< younger namesakes logged
+  bool m_must_step_back = false;  ///< an older server has our id: we refuse to serve
 
   void recover();
   void handle_request(const msg::JobRequest& request);
@@ -140,6 +147,12 @@ struct Server::Impl {
   void take_claims();
   void dispose_expired();
   void publish_info();
+  /// A ServerInfo of our own server id from another process (Bus::take_peers).
+  void handle_namesake(const ServerProcess& other);
+  void take_peers();
+  /// Listens for `identity_check` before touching the journal's jobs or the bus: false when an
+  /// older server with our id is on the domain.
+  bool id_is_ours();
 };
 
 Server::Impl::Impl(ServerConfig c)
@@ -190,6 +203,68 @@ void Server::Impl::publish_info() {
                                      .crop_sets = m_admission.crop_set_names()});
 }
 
+// ------------------------------------------------------------------------------- identity
+
+namespace {
+/// How long a starting server listens for another one with its id before it serves: the same
+/// discovery time WorkSharing allows for the other servers' claims to arrive.
+constexpr std::chrono::milliseconds identity_check{1000};
+/// The exit status of a server that refused to serve because its id is taken (not 3, a fault:
+/// restarting does not help, so deploy/winnowd.service does not restart on it).
+constexpr int exit_duplicate_id = 4;
+}  // namespace
+
+void Server::Impl::handle_namesake(const ServerProcess& other) {
+  // JobClaim instances are keyed by (job, server id), so two servers with one id read each other's
+  // claims as their own and both run every job. A sample of another process with our id is a
+  // live namesake when it was written after we started (or is the second we see from it: clocks
+  // of two hosts may disagree); the one sample a dead earlier run of this server may have left
+  // is neither. Of two namesakes the one that started later steps back (the earlier one holds
+  // the jobs and claims already), as a second daemon on a port in use fails to start; both log
+  // the conflict, naming the id, so the operator sees it on each host.
+  const auto key = std::make_tuple(other.started_ns, other.host, other.pid);
+  const int seen = ++m_namesakes[key];
+  if (!other.fresh && seen < 2) return;
+  const ServerProcess& self = m_bus.self();
+  const bool other_is_older = key < std::make_tuple(self.started_ns, self.host, self.pid);
+  if (other_is_older) {
+    if (!m_must_step_back) {
+      m_log->error("another server with id '{}' is on domain {} (host {}, pid {}), started before this one "
+                   "(host {}, pid {}): this one refuses to serve; give each server its own server_id",
+                   m_config.server_id, m_config.domain_id, other.host, other.pid, self.host, self.pid);
+    }
+    m_must_step_back = true;
+    return;
+  }
+  if (m_reported.insert(key).second) {
+    m_log->error("another server with id '{}' is on domain {} (host {}, pid {}), started after this one: it must "
+                 "refuse to serve, this one goes on; give each server its own server_id",
+                 m_config.server_id, m_config.domain_id, other.host, other.pid);
+    publish_info();  // a fresh sample at once tells the newcomer that we are alive
+  }
+}
+
+void Server::Impl::take_peers() {
+  m_bus.take_peers(
+      [&](const std::string& id, bool alive) {
+        guarded(*m_log, "server info of " + shown(id), [&] { m_sharing.note_peer(id, alive); });
+      },
+      [&](const ServerProcess& other) {
+        guarded(*m_log, "server info of " + shown(m_config.server_id), [&] { handle_namesake(other); });
+      });
+}
+
+bool Server::Impl::id_is_ours() {
+  publish_info();  // configuring: an older namesake answers it with a fresh sample
+  const auto until = Clock::now() + identity_check;
+  while (Clock::now() < until && !m_must_step_back) {
+    // Polled, not waited on: the other readers' conditions (requests already here) would wake it.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    take_peers();
+  }
+  return !m_must_step_back;
+}
+
 // ------------------------------------------------------------------------------- arrivals
 
 void Server::Impl::handle_request(const msg::JobRequest& request) {
@@ -199,8 +274,15 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
       return true;
     }
-    if (m_journal.contains(id) || fs::exists(archive::archive_path(m_config.archive_dir, id))) {
+    const auto row = m_journal.find(id);
+    const bool archived = fs::exists(archive::archive_path(m_config.archive_dir, id));
+    if (row || archived) {
       m_log->debug("job {} already accepted: not run again", id);
+      // Finished here before the retention we still keep: say so again on the claim topic while
+      // the request lives, or a server that joins later would run it (issue 10, defect 8).
+      if (m_config.share_work && (archived || is_final(row->state)) && !m_ledger.retains(id)) {
+        m_sharing.say_done_again(id);
+      }
       return true;
     }
     return false;
@@ -319,6 +401,7 @@ void Server::Impl::dispose_expired() {
   const auto limit = Clock::now() - from_seconds(m_config.retention_s);
   for (const auto& id : m_ledger.expired(limit)) {
     m_bus.dispose(id);
+    if (m_config.share_work) m_sharing.retention_over(id);
     m_log->debug("disposed instances of finished job {}", shown(id));
   }
   m_sharing.purge(limit);
@@ -403,6 +486,13 @@ void Server::Impl::recover() {
 }
 
 int Server::Impl::run() {
+  if (!id_is_ours()) {
+    m_state = LifecycleState::shutdown;
+    publish_info();
+    m_log->error("not started: server_id '{}' is taken on domain {} (exit {})", m_config.server_id,
+                 m_config.domain_id, exit_duplicate_id);
+    return exit_duplicate_id;
+  }
   recover();
   m_workers.start(m_config.resolved_workers());
   m_state = LifecycleState::active;
@@ -411,13 +501,14 @@ int Server::Impl::run() {
   auto next_info = Clock::now() + std::chrono::seconds(1);
   Clock::time_point drain_deadline{};
   bool interrupted = false;
+  bool stepping_back = false;
   for (;;) {
     m_bus.wait(std::chrono::milliseconds(100));
     const int signal = m_last_signal.exchange(0);
     if ((signal != 0 || m_stop_requested) && m_state == LifecycleState::active) {
       m_stop_requested = false;
       m_state = LifecycleState::draining;
-      drain_deadline = Clock::now() + from_seconds(m_config.drain_timeout_s);
+      drain_deadline = stepping_back ? Clock::now() : Clock::now() + from_seconds(m_config.drain_timeout_s);
       m_log->info("{}: draining (no new jobs; {} running get {} s to finish)",
                   signal ? strsignal(signal) : "stop requested", m_ledger.running(), m_config.drain_timeout_s);
       m_workers.request_stop();  // idle workers leave; busy ones finish their job
@@ -428,9 +519,16 @@ int Server::Impl::run() {
     }
     // Each sample is handled on its own: whatever one of them throws is logged and dropped
     // (a request is answered with rejected), and the loop goes on (README "Service", faults).
-    m_bus.take_peers([&](const std::string& id, bool alive) {
-      guarded(*m_log, "server info of " + shown(id), [&] { m_sharing.note_peer(id, alive); });
-    });
+    take_peers();
+    if (m_must_step_back && !stepping_back) {
+      // An older namesake found only now (a network partition healed, or its answer came after
+      // identity_check): this one leaves at once, its jobs stay queued in its journal.
+      stepping_back = true;
+      m_log->error("server_id '{}' is taken on domain {}: stopping (exit {})", m_config.server_id, m_config.domain_id,
+                   exit_duplicate_id);
+      if (m_state == LifecycleState::active) m_stop_requested = true;
+      drain_deadline = Clock::now();
+    }
     if (m_config.share_work) {
       take_claims();
     } else {
@@ -440,12 +538,16 @@ int Server::Impl::run() {
       m_bus.take_crop_sets([&](const msg::CropParameterSet& set) {
         guarded(*m_log, "crop set " + shown(msg::text(set.set_id)), [&] { handle_crop_set(set); });
       });
-      m_bus.take_requests([&](const msg::JobRequest& request) {
-        const std::string_view id = msg::text(request.job_id);
-        if (auto error = guarded(*m_log, "request " + shown(id), [&] { handle_request(request); })) {
-          if (id.size() <= m_config.max_string_bytes) answer_failed_request(std::string(id), *error);
-        }
-      });
+      m_bus.take_requests(
+          [&](const msg::JobRequest& request) {
+            const std::string_view id = msg::text(request.job_id);
+            if (auto error = guarded(*m_log, "request " + shown(id), [&] { handle_request(request); })) {
+              if (id.size() <= m_config.max_string_bytes) answer_failed_request(std::string(id), *error);
+            }
+          },
+          [&](const std::string& id) {
+            if (m_config.share_work) m_sharing.request_gone(id, m_ledger.retains(id));
+          });
       for (auto& verdict : m_admission.check_waiting(true)) act_on_guarded(std::move(verdict));
       if (m_config.share_work) elect();
     }
@@ -470,7 +572,7 @@ int Server::Impl::run() {
   publish_info();
   m_workers.join();
   m_log->info("shutdown complete");
-  return 0;
+  return stepping_back ? exit_duplicate_id : 0;
 }
 
 // ---------------------------------------------------------------------------------- Server

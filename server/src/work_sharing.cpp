@@ -106,7 +106,12 @@ Election WorkSharing::elect() {
       c.decide_at = now + from_seconds(m_config.claim_settle_s);  // the winner claims ownership (or its bid lapses) meanwhile
     }
   }
-  for (const auto& id : dropped) m_candidates.erase(id);
+  for (const auto& id : dropped) {
+    // Finished elsewhere: our bid (or stand-by claim) is of no use to anyone. Retracted, so the
+    // claim topic holds no losing bids (issue 10, defect 8).
+    m_candidates.erase(id);
+    m_bus.retract_claim(id);
+  }
   for (const auto& id : won) {
     auto node = m_candidates.extract(id);
     Candidate& c = node.mapped();
@@ -165,6 +170,29 @@ void WorkSharing::note_peer(const std::string& server_id, bool alive) {
 
 void WorkSharing::withdraw(const std::string& id) {
   if (m_candidates.erase(id) > 0) m_bus.write_claim(id, ClaimState::done, 0, 0);
+}
+
+void WorkSharing::retention_over(const std::string& id) {
+  if (m_requests_gone.erase(id) > 0) {
+    m_bus.retract_claim(id);
+  } else {
+    m_kept_done.insert(id);
+  }
+}
+
+void WorkSharing::request_gone(const std::string& id, bool retained) {
+  if (m_kept_done.erase(id) > 0) {
+    m_bus.retract_claim(id);
+    m_log.debug("request of job {} is gone: its done claim retracted", shown(id));
+  } else if (retained) {
+    m_requests_gone.insert(id);
+  }
+}
+
+void WorkSharing::say_done_again(const std::string& id) {
+  if (!m_kept_done.insert(id).second) return;
+  m_bus.write_claim(id, ClaimState::done, 0, 0);
+  m_log.debug("job {} finished here before: done claim again while its request lives", shown(id));
 }
 
 std::optional<std::string> WorkSharing::finished_by(const std::string& id) const {

@@ -78,6 +78,19 @@ class WorkSharing {
   /// Forgets finished jobs last heard of before `limit` (the retention).
   void purge(Clock::time_point limit) { m_claims.purge(limit); }
 
+  // --- our done claims (README "bounded claims"): a job finished here keeps its done claim on
+  // the bus for the retention and, beyond it, for as long as its request is alive (a server that
+  // joins later receives the request and must learn that the job is finished). So at most
+  // (live requests + jobs in the retention) of our claims are alive.
+  /// A job we finished reached the end of its retention: its done claim goes, unless its request
+  /// is still alive.
+  void retention_over(const std::string& id);
+  /// The request of a job is no longer alive; `retained`: the job is inside our retention.
+  void request_gone(const std::string& id, bool retained);
+  /// A request of a job our journal holds as finished (past the retention: a restart, or the
+  /// client wrote it again): the done claim again, kept while the request lives.
+  void say_done_again(const std::string& id);
+
  private:
   /// A valid job this server knows but does not own: it bids for it, or stands by while another
   /// server owns it and bids again when that owner's claim lapses.
@@ -102,6 +115,8 @@ class WorkSharing {
   ClaimBook m_claims;                             ///< the other servers' claims
   std::map<std::string, Candidate> m_candidates;  ///< jobs we may have to run
   std::set<std::string> m_peers;                  ///< the other servers seen alive
+  std::set<std::string> m_kept_done;              ///< past the retention, done claim kept: request alive
+  std::set<std::string> m_requests_gone;          ///< in the retention, request no longer alive
   Clock::time_point m_started_at = Clock::now();
 };
 
