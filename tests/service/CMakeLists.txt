@@ -47,6 +47,8 @@ set(_service_tests
   claims_bounded:150
   duplicate_id:151
   late_retention:152
+  soak:153
+  soak_two:154
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

@@ -14,6 +14,9 @@
 //   service_probe claims DOMAIN SECONDS      listens to JobClaim for SECONDS (transient-local: the
 //                                            history too) and prints the claim instances still alive
 //                                            (issue 10, defect 8: bounded claims)
+//   service_probe finals DOMAIN STOP_FILE     records every final JobStatus (done, failed, cancelled,
+//                                            rejected) with its server until STOP_FILE exists; prints
+//                                            {job id: ["state@server", …]} (the soak test)
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -26,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
@@ -550,6 +554,32 @@ int claims(std::uint32_t domain, double seconds) {
   return 0;
 }
 
+// Every distinct final status each job had on the bus while the probe listened (a status
+// republished by a restarted server is the same "state@server" again). Listens until
+// `stop_file` exists (the soak test creates it), then takes what is left and prints the JSON.
+int finals(std::uint32_t domain, const std::string& stop_file) {
+  namespace msg = winnow::msg;
+  msg::use_loopback_unless_configured();
+  winnow::dds::DomainParticipant participant(domain);
+  const msg::Topics topics(participant);
+  winnow::dds::DataReader<msg::JobStatus> statuses(participant, topics.status, msg::status_qos());
+  std::map<std::string, std::set<std::string>> seen;
+  const auto take = [&] {
+    statuses.take([&](const msg::JobStatus& st, const dds_sample_info_t& info) {
+      if (!info.valid_data || st.state == winnow_msg_JOB_QUEUED || st.state == winnow_msg_JOB_RUNNING) return;
+      seen[std::string(msg::text(st.job_id))].insert(std::string(msg::to_string(st.state)) + "@" +
+                                                     std::string(msg::text(st.server_id)));
+    });
+  };
+  while (!std::ifstream(stop_file)) {
+    take();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  take();
+  std::cout << json(seen).dump() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -562,8 +592,9 @@ int main(int argc, char** argv) {
   if (args.size() == 4 && args[0] == "cancel-early") {
     return cancel_early(static_cast<std::uint32_t>(std::stoul(args[1])), std::stoi(args[2]), args[3]);
   }
+  if (args.size() == 3 && args[0] == "finals") return finals(static_cast<std::uint32_t>(std::stoul(args[1])), args[2]);
   if (args.size() == 3 && args[0] == "claims") return claims(static_cast<std::uint32_t>(std::stoul(args[1])), std::stod(args[2]));
   std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX"
-               " | claims DOMAIN SECONDS\n";
+               " | claims DOMAIN SECONDS | finals DOMAIN STOP_FILE\n";
   return 2;
 }
