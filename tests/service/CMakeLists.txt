@@ -62,6 +62,9 @@ foreach(entry ${_service_tests})
     ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
+# The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
+set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT 900)
+
 # The job ledger and the workers, white-box, over a real journal and loopback DDS (issue 10,
 # defect 6: the cancel race). Its own domain id.
 add_executable(job_ledger_test job_ledger_test.cpp)

@@ -42,12 +42,12 @@ servers+=("$probe")
 client --timeout 30 sweep "$work/sweep-in.json" -o "$work/sweep.json" >"$work/table.txt" 2>"$work/sweep.err" &
 sweeper=$!
 servers+=("$sweeper")
-# The kill schedule: each server lives a uniform 0.2–2.0 s after its (re)start, so kills fall in
+# The kill schedule: each server lives a uniform 0.2–2.6 s after its (re)start, so kills fall in
 # the start-up (identity check, recovery), the election, a run and the archive write alike.
 read -r -a plan <<<"$(python3 -c "
 import random, sys
 r = random.Random($seed)
-print(' '.join(f'{r.uniform(0.2, 2.0):.2f}:{r.randrange($n_servers) + 1}' for _ in range($kills)))")"
+print(' '.join(f'{r.uniform(0.2, 2.6):.2f}:{r.randrange($n_servers) + 1}' for _ in range($kills)))")"
 during=0
 for k in "${!plan[@]}"; do
   delay=${plan[$k]%%:*}; victim=s${plan[$k]##*:}
@@ -58,7 +58,7 @@ for k in "${!plan[@]}"; do
   start "$victim"
 done
 note "soak: $kills kills done ($during while the sweep ran) after $((SECONDS - t_start)) s"
-timeout_s=$((120 + jobs * 2))
+timeout_s=$((60 + jobs * 2))   # the tail: every job left runs once, about 1 s each
 for ((t = 0; t < timeout_s * 10; t++)); do kill -0 "$sweeper" 2>/dev/null || break; sleep 0.1; done
 kill -0 "$sweeper" 2>/dev/null && fail "the sweep did not finish within ${timeout_s} s after the last kill: $(tail -3 "$work/sweep.err")"
 wait "$sweeper" || fail "sweep exit $?: $(tail -5 "$work/sweep.err")"

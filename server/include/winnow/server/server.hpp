@@ -6,11 +6,14 @@
 // section tells the life of one job.
 //
 // Lifecycle (named after rclcpp_lifecycle):
-//   configuring — journal, archive folder, DDS entities; accepted jobs of a previous run requeued
+//   configuring — journal, archive folder, DDS entities; 1 s listening for another server with
+//                 this server_id (one started earlier: run() returns 4 at once, README "duplicate
+//                 server ids"); accepted jobs of a previous run requeued
 //   active      — accepting and running jobs
 //   draining    — SIGTERM/SIGINT seen: no new jobs; running ones get drain_timeout_s to finish,
 //                 then are interrupted and stay queued in the journal (they run again on restart)
-//   shutdown    — workers joined, DDS entities deleted; run() returns 0
+//   shutdown    — workers joined, DDS entities deleted; run() returns 0 (4: an older server with
+//                 this server_id was found while active, and this one stepped back)
 // Signals are blocked in every thread and taken by one thread with sigtimedwait, which wakes the
 // main loop through a DDS guard condition: no global flags.
 
