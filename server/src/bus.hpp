@@ -39,7 +39,7 @@ struct ServerInfoFacts {
 /// The process behind a ServerInfo sample: two samples with one server id but another process
 /// are two servers with the same id. `fresh`: written after this server started.
 struct ServerProcess {
-  std::string host;
+  std::string host;  ///< as shown() prints it
   std::int64_t pid = 0;
   std::int64_t started_ns = 0;
   bool fresh = false;
@@ -95,10 +95,9 @@ class Bus {
       const std::string_view id_view = msg::text(info.server_id);
       if (id_view == m_config.server_id) {
         if (sample_info.valid_data) {
-          ServerProcess other = process_of(info, sample_info);
-          if (!(other.host == m_self.host && other.pid == m_self.pid && other.started_ns == m_self.started_ns)) {
-            namesake(other);
-          }
+          const bool ours = msg::text(info.host) == m_self.host && info.pid == m_self.pid &&
+                            info.started_unix_ns == m_self.started_ns;
+          if (!ours) namesake(process_of(info, sample_info));
         }
         return;
       }
