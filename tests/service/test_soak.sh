@@ -9,6 +9,7 @@
 # journal and archive folder agree; every job had exactly one final status on the bus (one state
 # by one server, however often it was republished) and the bus says done by the archive's server.
 source "$(dirname "$0")/common.sh"
+trap 'echo "FAIL: test_soak.sh line $LINENO exited $? (seed ${seed:-?})" >&2' ERR   # set -e never exits silently
 short_lease
 n_servers=${SOAK_SERVERS:-1}
 kills=${WINNOW_SOAK_KILLS:-20}
@@ -91,7 +92,7 @@ done
 # Journal and archive agree: every archive has its done row, every done row its archive, no
 # half-written file is left.
 for s in "${names[@]}"; do
-  archived=$(cd "$work/$s" && ls -- *.h5 2>/dev/null | sed 's/\.h5$//' | sort | tr '\n' ' ')
+  archived=$(find "$work/$s" -maxdepth 1 -name '*.h5' -printf '%f\n' | sed 's/\.h5$//' | sort | tr '\n' ' ')
   journalled=$(sqlite3 "$work/$s/journal.sqlite" "select job_id from jobs where state='done' order by job_id" | sort | tr '\n' ' ')
   [[ $archived == "$journalled" ]] || fail "$s: archives [$archived] but done rows [$journalled]"
   [[ -z $(ls -a "$work/$s" | grep '\.tmp$') ]] || fail "$s: a temporary archive is left"
