@@ -46,6 +46,11 @@ set(_service_tests
   drain_cpu:136
   presets:137
   cli:138
+  claims_bounded:150
+  duplicate_id:151
+  late_retention:152
+  soak:153
+  soak_two:154
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
@@ -58,6 +63,9 @@ foreach(entry ${_service_tests})
     TIMEOUT 300
     ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
+
+# The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
+set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT 900)
 
 # The job ledger and the workers, white-box, over a real journal and loopback DDS (issue 10,
 # defect 6: the cancel race). Its own domain id.
