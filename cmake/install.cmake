@@ -45,7 +45,8 @@ if(WINNOW_BUILD_SERVICE)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/completion
     COMMAND sh -c "$0 completion bash > $1" $<TARGET_FILE:winnow_cli> ${_winnow_completion}
     DEPENDS winnow_cli
-    COMMENT "bash completion of winnow")
+    COMMENT "bash completion of winnow"
+    VERBATIM)
   add_custom_target(winnow_completion ALL DEPENDS ${_winnow_completion})
   install(FILES ${_winnow_completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
 endif()
@@ -64,7 +65,8 @@ if(HELP2MAN)
               --name "${PROJECT_DESCRIPTION}" --output ${PROJECT_BINARY_DIR}/man/${target}.1 $<TARGET_FILE:${target}>
       COMMAND gzip -9nf ${PROJECT_BINARY_DIR}/man/${target}.1
       DEPENDS ${target}
-      COMMENT "man page of ${target}")
+      COMMENT "man page of ${target}"
+      VERBATIM)
     list(APPEND _winnow_man_pages ${page})
   endforeach()
   add_custom_target(winnow_man_pages ALL DEPENDS ${_winnow_man_pages})
