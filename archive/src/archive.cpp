@@ -3,13 +3,19 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <initializer_list>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <type_traits>
 #include <utility>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace winnow::archive {
@@ -41,9 +47,29 @@ void put(H5::H5Object& object, const char* name, std::uint64_t value) {
       .write(H5::PredType::NATIVE_UINT64, &value);
 }
 
+// An attribute read into one value must hold one value of that class: HDF5 would write every
+// element of an array attribute through the one pointer (past the value: a mutated or foreign
+// file must never get that far).
+H5::Attribute one_value(const H5::H5Object& object, const char* name, H5T_class_t expected) {
+  H5::Attribute attribute = object.openAttribute(name);
+  const hssize_t points = attribute.getSpace().getSimpleExtentNpoints();
+  if (points != 1) {
+    throw std::runtime_error("attribute " + object.getObjName() + "/" + name + ": " + std::to_string(points) +
+                             " values, expected one");
+  }
+  const H5T_class_t found = attribute.getTypeClass();
+  const bool number = expected != H5T_STRING && (found == H5T_FLOAT || found == H5T_INTEGER);
+  if (found != expected && !number) {
+    throw std::runtime_error("attribute " + object.getObjName() + "/" + name + ": of HDF5 type class " +
+                             std::to_string(static_cast<int>(found)) + ", expected " +
+                             (expected == H5T_STRING ? "a string" : "a number"));
+  }
+  return attribute;
+}
+
 std::string get_string(const H5::H5Object& object, const char* name) {
   if (!object.attrExists(name)) return {};
-  H5::Attribute attribute = object.openAttribute(name);
+  H5::Attribute attribute = one_value(object, name, H5T_STRING);
   std::string value;
   attribute.read(attribute.getStrType(), value);
   return value;
@@ -51,13 +77,13 @@ std::string get_string(const H5::H5Object& object, const char* name) {
 double get_double(const H5::H5Object& object, const char* name) {
   if (!object.attrExists(name)) return std::nan("");
   double value = 0.0;
-  object.openAttribute(name).read(H5::PredType::NATIVE_DOUBLE, &value);
+  one_value(object, name, H5T_FLOAT).read(H5::PredType::NATIVE_DOUBLE, &value);
   return value;
 }
 std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
   if (!object.attrExists(name)) return 0;
   std::uint64_t value = 0;
-  object.openAttribute(name).read(H5::PredType::NATIVE_UINT64, &value);
+  one_value(object, name, H5T_INTEGER).read(H5::PredType::NATIVE_UINT64, &value);
   return value;
 }
 
@@ -177,37 +203,88 @@ void write_pairs(H5::Group& group, const char* name, const std::vector<double>& 
   write_table(group, name, rows.data(), a.size(), 2);
 }
 
-std::vector<double> read_table(const H5::Group& group, const char* name, hsize_t& rows, hsize_t& columns) {
+/// The most numbers one table may hold: 2^26 float64 = 512 MiB. The largest the server writes is
+/// a snapshot of max_bodies = 2e5 bodies × 3 = 6e5; a curve has duration_s / sample_interval_s
+/// rows (1e3 by default). A mutated header may claim 2^64 rows: refused before allocating.
+constexpr hsize_t max_table_values = hsize_t{1} << 26;
+
+/// A (rows × columns) float64 table as write_table writes it: rank 2, `columns` one of
+/// `allowed_columns`, numbers. Anything else (a dataset of rank 1 or 3, 5 columns where 2 are
+/// read, a string dataset, an absurd size) throws naming the dataset, before any read.
+std::vector<double> read_table(const H5::Group& group, const char* name, std::initializer_list<hsize_t> allowed_columns,
+                               hsize_t& rows, hsize_t& columns) {
   H5::DataSet dataset = group.openDataSet(name);
+  const std::string where = group.getObjName() + "/" + name;
   H5::DataSpace space = dataset.getSpace();
-  hsize_t dims[2] = {0, 1};
-  const int rank = space.getSimpleExtentDims(dims);
+  const int rank = space.getSimpleExtentNdims();
+  if (rank != 2) throw std::runtime_error("dataset " + where + ": rank " + std::to_string(rank) + ", expected 2");
+  hsize_t dims[2] = {0, 0};
+  space.getSimpleExtentDims(dims);
   rows = dims[0];
-  columns = rank > 1 ? dims[1] : 1;
+  columns = dims[1];
+  if (std::find(allowed_columns.begin(), allowed_columns.end(), columns) == allowed_columns.end()) {
+    std::string expected;
+    for (hsize_t c : allowed_columns) expected += (expected.empty() ? "" : " or ") + std::to_string(c);
+    throw std::runtime_error("dataset " + where + ": " + std::to_string(rows) + " × " + std::to_string(columns) +
+                             ", expected " + expected + " columns");
+  }
+  if (rows > max_table_values / columns) {
+    throw std::runtime_error("dataset " + where + ": " + std::to_string(rows) + " × " + std::to_string(columns) +
+                             " values, more than the " + std::to_string(max_table_values) + " an archive may hold");
+  }
+  const H5T_class_t type = dataset.getTypeClass();
+  if (type != H5T_FLOAT && type != H5T_INTEGER) {
+    throw std::runtime_error("dataset " + where + ": of HDF5 type class " + std::to_string(static_cast<int>(type)) +
+                             ", expected numbers");
+  }
   std::vector<double> data(rows * columns);
   if (!data.empty()) dataset.read(data.data(), H5::PredType::NATIVE_DOUBLE);
   return data;
 }
 
-void write_xdmf(const fs::path& file, const JobRecord& record) {
-  std::ofstream out(file);
-  const std::string h5 = archive_path(".", record.job_id).filename().string();
-  out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
-      << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
-    const auto& s = record.snapshots[k];
-    const std::string base = h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k);
-    const std::size_t n = s.sphere_positions_m.size();
-    out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << s.time_s << "\"/>\n"
-        << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-        << "  <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
-        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
-        << "/sphere_positions</DataItem></Geometry>\n"
-        << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
-        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
-        << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
+void sync_file(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open " + file.string() + " to fsync it: " + std::strerror(errno));
+  const int result = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (result != 0) throw std::runtime_error("fsync of " + file.string() + " failed: " + std::strerror(error));
+}
+
+// HDF5's messages do not say why a write failed; errno still does just after it.
+std::string io_error_note(int error) {
+  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
+  return {};
+}
+
+// Written in the temporary folder, fsynced and renamed over any older sidecar (a sidecar only
+// points into the archive; the archive itself is never replaced).
+void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& temporaries) {
+  const fs::path file = temporaries / (record.job_id + ".xmf");
+  {
+    std::ofstream out(file);
+    const std::string h5 = archive_path(".", record.job_id).filename().string();
+    out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
+        << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+      const auto& s = record.snapshots[k];
+      const std::string base = h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k);
+      const std::size_t n = s.sphere_positions_m.size();
+      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << s.time_s << "\"/>\n"
+          << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+          << "  <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
+          << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+          << "/sphere_positions</DataItem></Geometry>\n"
+          << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
+          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+          << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
   }
   out << "</Grid>\n</Domain></Xdmf>\n";
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + file.string() + io_error_note(errno));
+  }
+  sync_file(file);
+  fs::rename(file, dir / (record.job_id + ".xmf"));
 }
 
 }  // namespace
@@ -226,15 +303,21 @@ std::size_t max_job_id_bytes(const fs::path& dir) {
   return longest_name > file_name_overhead_bytes ? longest_name - file_name_overhead_bytes : 0;
 }
 
-fs::path write_archive(const fs::path& dir, const JobRecord& record) {
+fs::path write_archive(const fs::path& dir, const JobRecord& record, const TemporaryFolder* temporaries) {
   H5::Exception::dontPrint();
   fs::create_directories(dir);
   const fs::path final_path = archive_path(dir, record.job_id);
   if (fs::exists(final_path)) throw ArchiveExists("job " + record.job_id + " is already archived at " + final_path.string());
-  const fs::path temporary = dir / ("." + record.job_id + ".h5.tmp");
+  std::optional<TemporaryFolder> own;
+  if (temporaries == nullptr) temporaries = &own.emplace(dir, "pid " + std::to_string(::getpid()));
+  const fs::path temporary = temporaries->path() / (record.job_id + ".h5.tmp");
   fs::remove(temporary);
   try {
-    H5::H5File file(temporary.string(), H5F_ACC_TRUNC);
+    // The 1.8 file format (superblock v2, object headers v2): its metadata carries checksums, so
+    // a flipped byte in a header is an error at open, not a misread (h5py and HDF5 ≥ 1.8 read it).
+    H5::FileAccPropList access;
+    access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V110);
+    H5::H5File file(temporary.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
     H5::Group job_root = file.createGroup("job");
     H5::Group job = job_root.createGroup(record.job_id);
     put(job, "job_id", record.job_id);
@@ -283,26 +366,29 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record) {
     file.flush(H5F_SCOPE_GLOBAL);
     file.close();
   } catch (const H5::Exception& e) {
-    fs::remove(temporary);
-    throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg());
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg() +
+                             io_error_note(errno));
   }
-  {
-    // Make the bytes durable before the name appears.
-    std::FILE* f = std::fopen(temporary.c_str(), "rb");
-    if (f != nullptr) {
-      (void)fsync(fileno(f));
-      std::fclose(f);
+  try {
+    // The bytes durable before the name appears; a failed fsync is a failed write.
+    sync_file(temporary);
+    if (!record.snapshots.empty()) write_xdmf(dir, record, temporaries->path());
+    // link() fails with EEXIST instead of replacing: never overwrite an archived result.
+    if (::link(temporary.c_str(), final_path.c_str()) != 0) {
+      const int error = errno;
+      if (error == EEXIST) throw ArchiveExists("job " + record.job_id + " is already archived at " + final_path.string());
+      throw std::runtime_error("cannot create " + final_path.string() + ": " + std::strerror(error));
     }
-  }
-  if (!record.snapshots.empty()) write_xdmf(dir / (record.job_id + ".xmf"), record);
-  // link() fails with EEXIST instead of replacing: never overwrite an archived result.
-  if (::link(temporary.c_str(), final_path.c_str()) != 0) {
-    const int error = errno;
-    fs::remove(temporary);
-    if (error == EEXIST) throw ArchiveExists("job " + record.job_id + " is already archived at " + final_path.string());
-    throw std::runtime_error("cannot create " + final_path.string() + ": " + std::strerror(error));
+    sync_folder(dir);  // the new name, durable
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw;
   }
   fs::remove(temporary);
+  sync_folder(temporaries->path());
   return final_path;
 }
 
@@ -335,13 +421,13 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.settle_capped = get_u64(job, "settle_capped") != 0;
     for (const auto& [name, member] : bed_attributes) record.*member = get_double(job, name);
     hsize_t rows = 0, columns = 0;
-    auto curve = read_table(job, "curve", rows, columns);
+    auto curve = read_table(job, "curve", {2}, rows, columns);
     for (hsize_t i = 0; i < rows; ++i) {
       record.t_s.push_back(curve[2 * i]);
       record.fraction.push_back(curve[2 * i + 1]);
     }
     // (m × 11), or (m × 2) t, mass from an archive written before the orientation was kept.
-    const auto straw = read_table(job, "straw_passed", rows, columns);
+    const auto straw = read_table(job, "straw_passed", {2, straw_pass_width}, rows, columns);
     for (hsize_t i = 0; i < rows; ++i) {
       const double* row = &straw[columns * i];
       StrawPassRecord p;
@@ -370,19 +456,111 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
         SnapshotRecord s;
         s.time_s = get_double(g, "time_s");
         s.box_z_m = get_double(g, "box_z_m");
-        auto positions = read_table(g, "sphere_positions", rows, columns);
+        auto positions = read_table(g, "sphere_positions", {3}, rows, columns);
         for (hsize_t i = 0; i < rows; ++i) s.sphere_positions_m.push_back({positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]});
-        s.sphere_radii_m = read_table(g, "sphere_radii", rows, columns);
-        auto nodes = read_table(g, "straw_nodes", rows, columns);
+        s.sphere_radii_m = read_table(g, "sphere_radii", {1}, rows, columns);
+        auto nodes = read_table(g, "straw_nodes", {3}, rows, columns);
         for (hsize_t i = 0; i < rows; ++i) s.straw_nodes_m.push_back({nodes[3 * i], nodes[3 * i + 1], nodes[3 * i + 2]});
-        for (double o : read_table(g, "straw_offsets", rows, columns)) s.straw_offsets.push_back(static_cast<std::uint64_t>(o));
+        // Offsets index straw_nodes: whole numbers, rising, within it (a cast of NaN or 1e300 is
+        // undefined behaviour, an offset past the nodes a read out of bounds for the reader).
+        for (double o : read_table(g, "straw_offsets", {1}, rows, columns)) {
+          const double last = s.straw_offsets.empty() ? 0.0 : static_cast<double>(s.straw_offsets.back());
+          if (!(o >= last && o <= static_cast<double>(s.straw_nodes_m.size()) && o == std::floor(o))) {
+            throw std::runtime_error("dataset " + g.getObjName() + "/straw_offsets: value " + std::to_string(o) +
+                                     ", expected whole numbers rising from 0 to " +
+                                     std::to_string(s.straw_nodes_m.size()) + " (the straw nodes)");
+          }
+          s.straw_offsets.push_back(static_cast<std::uint64_t>(o));
+        }
         record.snapshots.push_back(std::move(s));
       }
     }
   } catch (const H5::Exception& e) {
     throw std::runtime_error("cannot read archive " + path.string() + ": " + e.getDetailMsg());
+  } catch (const std::length_error& e) {
+    throw std::runtime_error("cannot read archive " + path.string() + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("cannot read archive " + path.string() + ": " + e.what());
   }
   return record;
+}
+
+std::optional<std::string> finished_archive_problem(const fs::path& file, const std::string& job_id) {
+  std::error_code error;
+  if (!fs::is_regular_file(file, error)) return file.string() + ": not a file";
+  try {
+    const JobRecord record = read_archive(file);
+    if (record.job_id != job_id) return file.string() + ": holds job '" + record.job_id + "', not '" + job_id + "'";
+    if (record.fit.model.empty()) return file.string() + ": holds no fit";
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+fs::path move_aside_corrupt(const fs::path& dir, const std::string& job_id) {
+  const fs::path from = archive_path(dir, job_id);
+  const fs::path folder = dir / "corrupt";
+  fs::create_directories(folder);
+  for (int n = 1; n <= 99; ++n) {
+    std::string name = job_id + ".h5";
+    if (n > 1) name.append(".").append(std::to_string(n));
+    const fs::path to = folder / name;
+    // link + unlink, not rename: a rename would replace a file already there.
+    if (::link(from.c_str(), to.c_str()) == 0) {
+      if (::unlink(from.c_str()) != 0) {
+        throw std::runtime_error("cannot remove " + from.string() + " after moving it aside: " + std::strerror(errno));
+      }
+      sync_folder(folder);
+      sync_folder(dir);
+      return to;
+    }
+    if (errno != EEXIST) {
+      throw std::runtime_error("cannot move " + from.string() + " aside to " + to.string() + ": " + std::strerror(errno));
+    }
+  }
+  throw std::runtime_error("cannot move " + from.string() + " aside: " + folder.string() + " holds 99 of them already");
+}
+
+void sync_folder(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open folder " + dir.string() + " to fsync it: " + std::strerror(errno));
+  const int result = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (result != 0) throw std::runtime_error("fsync of folder " + dir.string() + " failed: " + std::strerror(error));
+}
+
+namespace {
+constexpr const char* temporary_prefix = ".winnowd-";
+}
+
+TemporaryFolder::TemporaryFolder(const fs::path& dir, const std::string& owner) {
+  fs::create_directories(dir);
+  std::string name = (dir / (std::string(temporary_prefix) + "XXXXXX")).string();
+  if (::mkdtemp(name.data()) == nullptr) {
+    throw std::runtime_error("cannot make a temporary folder in " + dir.string() + ": " + std::strerror(errno));
+  }
+  m_path = name;
+  // Locked before it is named `lock`: a cleaner opens only `lock`, and finds it held.
+  const fs::path fresh = m_path / "lock.new";
+  m_lock_fd = ::open(fresh.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (m_lock_fd < 0 || ::flock(m_lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    const std::string why = std::strerror(errno);
+    if (m_lock_fd >= 0) ::close(m_lock_fd);
+    std::error_code ignored;
+    fs::remove_all(m_path, ignored);
+    throw std::runtime_error("cannot lock the temporary folder " + m_path.string() + ": " + why);
+  }
+  const std::string text = owner + "\n";
+  (void)!::write(m_lock_fd, text.data(), text.size());
+  fs::rename(fresh, m_path / "lock");
+}
+
+TemporaryFolder::~TemporaryFolder() {
+  std::error_code ignored;
+  fs::remove_all(m_path, ignored);  // while still locked: no cleaner races us
+  if (m_lock_fd >= 0) ::close(m_lock_fd);
 }
 
 StrawPassCounts JobRecord::straw_pass_counts() const {
@@ -398,11 +576,38 @@ StrawPassCounts JobRecord::straw_pass_counts() const {
 std::size_t remove_stale_temporaries(const fs::path& dir) {
   std::size_t removed = 0;
   std::error_code error;
+  const auto now = fs::file_time_type::clock::now();
   for (const auto& entry : fs::directory_iterator(dir, error)) {
     const std::string name = entry.path().filename().string();
-    if (name.size() > 8 && name.front() == '.' && name.ends_with(".h5.tmp")) {
+    if (name.starts_with(temporary_prefix) && entry.is_directory(error)) {
+      const fs::path lock = entry.path() / "lock";
+      const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
+      if (fd < 0) {
+        // No lock yet: being made this instant, or its maker died in between (then it is old).
+        if (now - fs::last_write_time(entry.path(), error) > std::chrono::hours(1)) fs::remove_all(entry.path(), error);
+        continue;
+      }
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // nobody holds it: its owner is gone
+        for (const auto& file : fs::directory_iterator(entry.path(), error)) {
+          if (file.path().filename().string().ends_with(".tmp")) ++removed;
+        }
+        fs::remove_all(entry.path(), error);
+      }
+      ::close(fd);
+      continue;
+    }
+    // A temporary of a build before the folders (".<id>.h5.tmp"): ownerless, so only an old one.
+    if (name.size() > 8 && name.front() == '.' && name.ends_with(".h5.tmp") &&
+        now - fs::last_write_time(entry.path(), error) > std::chrono::hours(1)) {
       fs::remove(entry.path(), error);
       ++removed;
+    }
+  }
+  if (removed > 0) {
+    try {
+      sync_folder(dir);
+    } catch (const std::exception&) {
+      // removed or not, nothing was lost: the next start removes what reappears
     }
   }
   return removed;

@@ -21,14 +21,17 @@
 //     snapshots/{k}/      attribute time_s, box_z_m; sphere_positions (n × 3) [m],
 //                         sphere_radii (n) [m], straw_nodes (p × 3) [m], straw_offsets (straws + 1)
 // plus `<id>.xmf`, an XDMF sidecar with one grid per snapshot (grains as points) for ParaView.
-// The file is written as `.<id>.h5.tmp` and hard-linked into place only when complete; the link
-// fails if the name exists, so an archived result is never overwritten. HDF5 1.10 is not safe
+// The file is written as `<id>.h5.tmp` inside the writer's own temporary folder (TemporaryFolder,
+// `<dir>/.winnowd-XXXXXX/`), fsynced, and hard-linked into place only when complete; the link
+// fails if the name exists, so an archived result is never overwritten; the folder is fsynced
+// after each link and unlink, so a name that appeared survives power loss. HDF5 1.10 is not safe
 // from several threads through the C++ API: call these from one thread.
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -125,8 +128,10 @@ class ArchiveExists : public std::runtime_error {
 
 [[nodiscard]] std::filesystem::path archive_path(const std::filesystem::path& dir, const std::string& job_id);
 
-/// The file names of one job's archive are "<id>.h5", its XDMF sidecar "<id>.xmf" and, while it
-/// is written, ".<id>.h5.tmp": the longest is the id plus this many bytes.
+/// The file names of one job's archive are "<id>.h5", its XDMF sidecar "<id>.xmf", while it is
+/// written "<id>.h5.tmp" (in a TemporaryFolder), a corrupt one moved aside "corrupt/<id>.h5[.N]"
+/// (N ≤ 99), and, from builds before the temporary folders, ".<id>.h5.tmp": the longest is the id
+/// plus this many bytes.
 inline constexpr std::size_t file_name_overhead_bytes = 8;
 /// The longest job id whose archive file names fit in the folder `dir` (or, before it exists, in
 /// its nearest existing parent): its NAME_MAX (pathconf(_PC_NAME_MAX); 255, the value of Linux
@@ -134,15 +139,61 @@ inline constexpr std::size_t file_name_overhead_bytes = 8;
 /// btrfs and tmpfs.
 [[nodiscard]] std::size_t max_job_id_bytes(const std::filesystem::path& dir);
 
-/// Writes the job's archive (and XDMF sidecar when it has snapshots); returns the final path.
-/// Throws ArchiveExists when the job is already archived, std::runtime_error on I/O errors.
-std::filesystem::path write_archive(const std::filesystem::path& dir, const JobRecord& record);
+/// One writer's folder for half-written archives inside an archive folder: `<dir>/.winnowd-XXXXXX/`
+/// (mkdtemp), owned for this object's life through an flock(2) on its `lock` file (which also
+/// names the owner, for people). Several servers may share one archive folder: each writes in its
+/// own folder, and remove_stale_temporaries() removes only folders whose lock nobody holds, i.e.
+/// whose owner has exited or died (the kernel drops an flock with the last descriptor, SIGKILL
+/// too), never a live writer's file. The folder is made under its final name but holds no `lock`
+/// until its lock is taken (taken on `lock.new`, then renamed), so a cleaner never sees it
+/// unlocked. Removed with its contents on destruction.
+class TemporaryFolder {
+ public:
+  /// `owner`: who writes here, e.g. "server s1, pid 1234" (written into the lock file).
+  TemporaryFolder(const std::filesystem::path& dir, const std::string& owner);
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+  ~TemporaryFolder();
+  [[nodiscard]] const std::filesystem::path& path() const { return m_path; }
 
-/// Reads an archive back (snapshots included when `with_snapshots`). Throws std::runtime_error.
+ private:
+  std::filesystem::path m_path;
+  int m_lock_fd = -1;
+};
+
+/// Writes the job's archive (and XDMF sidecar when it has snapshots); returns the final path.
+/// The temporary file goes into `temporaries` (a TemporaryFolder of `dir`), or, when null, into
+/// one made for this call. Throws ArchiveExists when the name `<id>.h5` exists (whatever it
+/// holds: see finished_archive_problem), std::runtime_error on I/O errors (ENOSPC, EIO, a failed
+/// fsync: the temporary is removed, and a retry writes the whole file again — after a failed
+/// fsync the kernel may have dropped the dirty pages, so fsync again would prove nothing).
+std::filesystem::path write_archive(const std::filesystem::path& dir, const JobRecord& record,
+                                    const TemporaryFolder* temporaries = nullptr);
+
+/// Reads an archive back (snapshots included when `with_snapshots`). Throws std::runtime_error
+/// for a file that is not one (not HDF5, truncated, a dataset of the wrong rank, shape or size,
+/// an attribute that is not one value, snapshot offsets out of range), naming the dataset or
+/// attribute; never reads past what it allocated.
 [[nodiscard]] JobRecord read_archive(const std::filesystem::path& file, bool with_snapshots = false);
 
-/// Removes temporary files left by a crash (`.*.h5.tmp`); returns how many.
+/// Why `file` is not the finished archive of job `job_id` (it does not open, it is truncated,
+/// holds another job, or has no curve or fit), or nullopt when it is one.
+[[nodiscard]] std::optional<std::string> finished_archive_problem(const std::filesystem::path& file,
+                                                                  const std::string& job_id);
+
+/// Moves a file that is not a finished archive out of the way: `<dir>/corrupt/<id>.h5`, or
+/// `<id>.h5.N` when taken (N = 2…99), never over another file; returns the new path.
+std::filesystem::path move_aside_corrupt(const std::filesystem::path& dir, const std::string& job_id);
+
+/// Removes what writers that are gone left behind: TemporaryFolders nobody holds, and
+/// `.<id>.h5.tmp` files of builds before them when older than an hour (a live writer of such a
+/// build finishes a file in seconds; a younger one may be its live file). Returns how many
+/// temporary files it removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
+/// fsync(2) of a folder, so that names made or removed in it survive power loss; throws
+/// std::runtime_error naming the folder when it fails.
+void sync_folder(const std::filesystem::path& dir);
 
 }  // namespace winnow::archive
 
