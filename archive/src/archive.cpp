@@ -278,10 +278,10 @@ void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& te
           << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
           << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
           << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
-  }
-  out << "</Grid>\n</Domain></Xdmf>\n";
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + file.string() + io_error_note(errno));
+    }
+    out << "</Grid>\n</Domain></Xdmf>\n";
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + file.string() + io_error_note(errno));
   }
   sync_file(file);
   fs::rename(file, dir / (record.job_id + ".xmf"));
