@@ -12,6 +12,7 @@ add_library(winnow_server STATIC
   src/work_sharing.cpp
   src/job_ledger.cpp
   src/worker_pool.cpp
+  src/instance_lock.cpp
   src/server.cpp
   src/command_line.cpp
 )

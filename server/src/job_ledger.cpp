@@ -95,7 +95,15 @@ void JobLedger::reject(const std::string& id, const std::string& reason, std::ui
 }
 
 void JobLedger::start(Job& job) {
-  job.attempt = m_journal.start_attempt(job.id);
+  try {
+    job.attempt = m_journal.start_attempt(job.id);
+  } catch (const std::exception& e) {
+    // A journal that cannot be written (a full disk, EIO) does not stop the run: its result is
+    // archived as usual, and recovery finds it by its archive. Only the attempt count is missed.
+    ++job.attempt;
+    m_log.error("journal: cannot record the start of job {} ({}); running it all the same (this run is not "
+                "counted toward max_attempts)", job.id, e.what());
+  }
   job.state = JobState::running;
   ProgressReport first;
   first.phase = "filling";

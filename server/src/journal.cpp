@@ -4,6 +4,11 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cstring>
+#include <ctime>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace winnow::server {
 
@@ -75,30 +80,126 @@ JournalEntry row(const Statement& s) {
 
 }  // namespace
 
-Journal::Journal(const std::filesystem::path& file) {
+/// A journal SQLite finds damaged (not an I/O error, not a full disk: those leave the file alone).
+class JournalDamaged : public JournalError {
+ public:
+  using JournalError::JournalError;
+};
+
+namespace {
+
+bool is_damage(int code) { return (code & 0xff) == SQLITE_CORRUPT || (code & 0xff) == SQLITE_NOTADB; }
+
+std::string utc_stamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y%m%dT%H%M%SZ", &tm);
+  return buffer;
+}
+
+/// Moves the damaged journal and its -wal and -shm to `<file>.corrupt-<time>[-N]`; returns the
+/// new path of the database file. The folder is fsynced: the new journal must not reappear
+/// beside a damaged one after power loss.
+std::filesystem::path move_aside(const std::filesystem::path& file) {
+  namespace fs = std::filesystem;
+  const std::string stamp = utc_stamp();
+  fs::path aside;
+  for (int n = 1;; ++n) {
+    aside = file.string() + ".corrupt-" + stamp + (n == 1 ? std::string() : "-" + std::to_string(n));
+    if (!fs::exists(aside)) break;
+  }
+  for (const char* suffix : {"-wal", "-shm"}) {
+    const fs::path companion = file.string() + suffix;
+    if (fs::exists(companion)) fs::rename(companion, aside.string() + suffix);
+  }
+  fs::rename(file, aside);
+  const fs::path folder = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    const int result = ::fsync(fd);
+    ::close(fd);
+    if (result != 0) throw JournalError("journal: fsync of folder " + folder.string() + " failed: " + std::strerror(errno));
+  }
+  return aside;
+}
+
+}  // namespace
+
+Journal::Journal(const std::filesystem::path& file) : m_file(file) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  if (sqlite3_open_v2(file.c_str(), &m_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+  try {
+    open_checked();
+  } catch (const JournalDamaged& e) {
+    close();
+    m_damage = e.what();
+    m_moved_aside = move_aside(m_file);
+    open_checked();
+  }
+}
+
+void Journal::open_checked() {
+  if (sqlite3_open_v2(m_file.c_str(), &m_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string message = m_db ? sqlite3_errmsg(m_db) : "out of memory";
-    sqlite3_close(m_db);
-    throw JournalError("cannot open journal " + file.string() + ": " + message);
+    const int code = m_db ? sqlite3_extended_errcode(m_db) : SQLITE_NOMEM;
+    close();
+    if (is_damage(code)) throw JournalDamaged("journal " + m_file.string() + ": " + message);
+    throw JournalError("cannot open journal " + m_file.string() + ": " + message);
   }
+  sqlite3_extended_result_codes(m_db, 1);
   sqlite3_busy_timeout(m_db, 5000);
-  // WAL + synchronous=FULL: a committed transaction survives power loss, not only SIGKILL.
-  exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=FULL");
-  exec("CREATE TABLE IF NOT EXISTS jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, job_id TEXT UNIQUE NOT NULL, "
-       "state TEXT NOT NULL, priority INTEGER, owner TEXT, request TEXT, config TEXT, reason TEXT, "
-       "attempt INTEGER, accepted_ns INTEGER, updated_ns INTEGER, archive_path TEXT, "
-       "crashes INTEGER NOT NULL DEFAULT 0)");
-  exec("CREATE TABLE IF NOT EXISTS crop_sets (set_id TEXT PRIMARY KEY, json TEXT NOT NULL)");
-  // A journal written before the crash count: add its column (every row 0 crashes so far).
-  bool has_crashes = false;
+  // quick_check: the b-trees' structure and the file's pages, O(N), without the index contents
+  // (integrity_check's slow part). It answers one row "ok", or rows naming each problem; a file
+  // that is no database at all fails to prepare (SQLITE_NOTADB).
   {
-    Statement columns(m_db, "SELECT name FROM pragma_table_info('jobs')");
-    while (columns.step()) has_crashes = has_crashes || columns.text(0) == "crashes";
+    sqlite3_stmt* check = nullptr;
+    std::string problems;
+    int rc = sqlite3_prepare_v2(m_db, "PRAGMA quick_check", -1, &check, nullptr);
+    while (rc == SQLITE_OK && (rc = sqlite3_step(check)) == SQLITE_ROW) {
+      const auto* text = sqlite3_column_text(check, 0);
+      const std::string line = text ? reinterpret_cast<const char*>(text) : "";
+      if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
+      rc = SQLITE_OK;
+    }
+    const int code = sqlite3_extended_errcode(m_db);
+    const std::string message = sqlite3_errmsg(m_db);
+    sqlite3_finalize(check);
+    if (rc != SQLITE_DONE && is_damage(code)) {
+      throw JournalDamaged("journal " + m_file.string() + ": " + message);
+    }
+    if (rc != SQLITE_DONE) throw JournalError("journal " + m_file.string() + ": quick_check: " + message);
+    if (!problems.empty()) {
+      throw JournalDamaged("journal " + m_file.string() + ": quick_check: " + problems.substr(0, 500));
+    }
   }
-  if (!has_crashes) exec("ALTER TABLE jobs ADD COLUMN crashes INTEGER NOT NULL DEFAULT 0");
+  try {
+    // WAL + synchronous=FULL: a committed transaction survives power loss, not only SIGKILL.
+    exec("PRAGMA journal_mode=WAL");
+    exec("PRAGMA synchronous=FULL");
+    exec("CREATE TABLE IF NOT EXISTS jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, job_id TEXT UNIQUE NOT NULL, "
+         "state TEXT NOT NULL, priority INTEGER, owner TEXT, request TEXT, config TEXT, reason TEXT, "
+         "attempt INTEGER, accepted_ns INTEGER, updated_ns INTEGER, archive_path TEXT, "
+         "crashes INTEGER NOT NULL DEFAULT 0)");
+    exec("CREATE TABLE IF NOT EXISTS crop_sets (set_id TEXT PRIMARY KEY, json TEXT NOT NULL)");
+    // A journal written before the crash count: add its column (every row 0 crashes so far).
+    bool has_crashes = false;
+    {
+      Statement columns(m_db, "SELECT name FROM pragma_table_info('jobs')");
+      while (columns.step()) has_crashes = has_crashes || columns.text(0) == "crashes";
+    }
+    if (!has_crashes) exec("ALTER TABLE jobs ADD COLUMN crashes INTEGER NOT NULL DEFAULT 0");
+  } catch (const JournalError& e) {
+    // quick_check passed, yet the schema cannot be read or made: damaged all the same.
+    if (is_damage(sqlite3_extended_errcode(m_db))) throw JournalDamaged(e.what());
+    throw;
+  }
+}
+
+void Journal::close() {
+  sqlite3_close(m_db);
+  m_db = nullptr;
 }
 
 Journal::~Journal() { sqlite3_close(m_db); }
@@ -185,6 +286,20 @@ std::vector<JournalEntry> Journal::all() {
   std::vector<JournalEntry> entries;
   while (s.step()) entries.push_back(row(s));
   return entries;
+}
+
+bool Journal::record_archived(const std::string& job_id, const std::string& request_json,
+                              const std::string& config_json, const std::string& archive_path,
+                              std::int64_t finished_unix_ns) {
+  std::lock_guard lock(m_mutex);
+  Statement s(m_db,
+              "INSERT OR IGNORE INTO jobs (job_id, state, priority, owner, request, config, reason, attempt, "
+              "accepted_ns, updated_ns, archive_path) VALUES (?1, ?2, 0, '', ?3, ?4, ?5, 1, ?6, ?6, ?7)");
+  s.bind(1, job_id).bind(2, std::string(to_string(JobState::done))).bind(3, request_json).bind(4, config_json);
+  s.bind(5, std::string("rebuilt from the archive after the journal was found damaged"));
+  s.bind(6, finished_unix_ns).bind(7, archive_path);
+  s.step();
+  return sqlite3_changes(m_db) > 0;
 }
 
 void Journal::put_crop_set(const std::string& set_id, const std::string& json) {

@@ -13,6 +13,7 @@
 
 #include "admission.hpp"
 #include "bus.hpp"
+#include "instance_lock.hpp"
 #include "job_ledger.hpp"
 #include "server_support.hpp"
 #include "work_sharing.hpp"
@@ -34,6 +35,8 @@
 #include <cstring>
 #include <filesystem>
 #include <thread>
+
+#include <unistd.h>
 
 namespace winnow::server {
 
@@ -113,10 +116,12 @@ struct Server::Impl {
   // --- declared in the order they are built; the journal and the DDS entities outlive the rooms
   ServerConfig m_config;
   sigset_t m_signals;  ///< blocked before any thread exists (Cyclone's threads inherit the mask)
+  InstanceLock m_lock;  ///< this server's journal and log, before either is opened
   std::shared_ptr<spdlog::logger> m_log;
   std::string m_versions;
   std::atomic<LifecycleState> m_state{LifecycleState::configuring};
   Journal m_journal;
+  archive::TemporaryFolder m_temporaries;  ///< this process's half-written archives
   ArchiveThread m_archive;
   Bus m_bus;
   Admission m_admission;
@@ -128,6 +133,10 @@ struct Server::Impl {
   std::jthread m_signal_thread;
 
   void recover();
+  /// After a damaged journal was moved aside: a done row for each finished archive in the folder.
+  void rebuild_journal();
+  /// Whether `id` has a finished archive here; a file of its name that is not one is logged.
+  bool archived(const std::string& id);
   void handle_request(const msg::JobRequest& request);
   /// A request whose handling threw: rejected with `error`, unless the job is held here already.
   void answer_failed_request(const std::string& id, const std::string& error);
@@ -150,15 +159,18 @@ Server::Impl::Impl(ServerConfig c)
         return std::move(c);
       }()),
       m_signals(block_handled_signals()),
+      m_lock(m_config.resolved_journal_path(), m_config.resolved_log_file(),
+             "pid " + std::to_string(::getpid()) + ", server " + m_config.server_id),
       m_log(make_logger(m_config)),
       m_versions(std::string("winnow ") + winnow_version + "; Cyclone DDS " + DDS_VERSION + "; " +
                  archive::hdf5_version()),
       m_journal(m_config.resolved_journal_path()),
+      m_temporaries(m_config.archive_dir, "pid " + std::to_string(::getpid()) + ", server " + m_config.server_id),
       m_bus(m_config, *m_log),
       m_admission(m_config),
       m_ledger(m_config, m_journal, m_bus, *m_log),
       m_sharing(m_config, m_bus, m_ledger, *m_log),
-      m_workers(m_config, m_ledger, m_bus, m_archive, m_versions, *m_log) {
+      m_workers(m_config, m_ledger, m_bus, m_archive, m_temporaries, m_versions, *m_log) {
   m_signal_thread = std::jthread([this](std::stop_token stop) {
     const timespec timeout{0, 200'000'000};
     while (!stop.stop_requested()) {
@@ -199,7 +211,7 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
       return true;
     }
-    if (m_journal.contains(id) || fs::exists(archive::archive_path(m_config.archive_dir, id))) {
+    if (m_journal.contains(id) || archived(id)) {
       m_log->debug("job {} already accepted: not run again", id);
       return true;
     }
@@ -324,11 +336,57 @@ void Server::Impl::dispose_expired() {
   m_sharing.purge(limit);
 }
 
+bool Server::Impl::archived(const std::string& id) {
+  const fs::path file = archive::archive_path(m_config.archive_dir, id);
+  if (!fs::exists(file)) return false;
+  // Read on the one HDF5 thread. A file of the name is not a result until it opens and holds the
+  // job's curve and fit (a truncated copy, a crash of a foreign writer, garbage): that job runs,
+  // and its worker moves the file aside before archiving (WorkerPool::archive).
+  const auto problem = m_archive.run([&] { return archive::finished_archive_problem(file, id); }).get();
+  if (problem) m_log->warn("job {}: {} is not a finished archive ({}); the job runs", id, file.string(), *problem);
+  return !problem;
+}
+
 // ------------------------------------------------------------------------------- lifecycle
+
+void Server::Impl::rebuild_journal() {
+  m_log->error("journal {} was damaged ({}): moved aside to {}; a new journal is rebuilt from the archive folder {}",
+               fs::absolute(m_config.resolved_journal_path()).string(), m_journal.damage(),
+               fs::absolute(m_journal.moved_aside()).string(), fs::absolute(m_config.archive_dir).string());
+  std::size_t rebuilt = 0, unreadable = 0;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(m_config.archive_dir, error)) {
+    const fs::path file = entry.path();
+    if (file.extension() != ".h5" || !entry.is_regular_file(error)) continue;
+    const std::string id = file.stem().string();
+    const auto record = m_archive.run([&]() -> std::optional<archive::JobRecord> {
+      if (archive::finished_archive_problem(file, id)) return std::nullopt;
+      return archive::read_archive(file);
+    }).get();
+    if (!record) {
+      ++unreadable;
+      continue;
+    }
+    const json config{{"crop", json::parse(record->crop_json.empty() ? "{}" : record->crop_json, nullptr, false)},
+                      {"settings", json::parse(record->settings_json.empty() ? "{}" : record->settings_json, nullptr, false)}};
+    const auto finished = fs::last_write_time(file, error);
+    const auto finished_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::file_clock::to_sys(finished).time_since_epoch()).count();
+    if (m_journal.record_archived(id, record->request_json, config.dump(), fs::absolute(file).string(), finished_ns)) {
+      ++rebuilt;
+    }
+  }
+  // Queued and running jobs of the damaged journal are not in the archive: a client still running
+  // delivers its request again (transient-local), and it is accepted afresh.
+  m_log->warn("journal rebuilt: {} done job(s) from finished archives; {} .h5 file(s) that are not finished "
+              "archives left as they are; jobs that were queued or running are accepted again when their "
+              "client's request arrives", rebuilt, unreadable);
+}
 
 void Server::Impl::recover() {
   const std::size_t stale = archive::remove_stale_temporaries(m_config.archive_dir);
-  if (stale > 0) m_log->warn("removed {} half-written archive file(s) left by a crash", stale);
+  if (stale > 0) m_log->warn("removed {} half-written archive file(s) left by a crash of their writer", stale);
+  if (!m_journal.moved_aside().empty()) rebuild_journal();
   for (const auto& [id, text] : m_journal.crop_sets()) {
     try {
       m_admission.restore_crop_set(id, json::parse(text));
@@ -340,17 +398,46 @@ void Server::Impl::recover() {
   std::size_t requeued = 0;
   for (auto& entry : m_journal.all()) {
     const bool unfinished = entry.state == JobState::queued || entry.state == JobState::running;
-    const fs::path archived = archive::archive_path(m_config.archive_dir, entry.job_id);
-    if (unfinished && fs::exists(archived)) {
-      // Crashed between archiving and journalling: the archive is the result.
+    const fs::path archive_file = archive::archive_path(m_config.archive_dir, entry.job_id);
+    if (unfinished && archived(entry.job_id)) {
+      // Crashed between archiving and journalling (or the journal could not be written: a full
+      // disk): the archive is the result.
       entry.state = JobState::done;
-      entry.archive_path = fs::absolute(archived).string();
+      entry.archive_path = fs::absolute(archive_file).string();
       m_ledger.set_row_state(entry.job_id, JobState::done, "", entry.archive_path);
+    }
+    const std::int64_t age_ns = unix_ns() - entry.updated_unix_ns;
+    std::optional<archive::JobRecord> record;
+    if (entry.state == JobState::done && age_ns <= retention_ns) {
+      try {
+        record = m_archive.run([&] { return archive::read_archive(entry.archive_path); }).get();
+      } catch (const std::exception& e) {
+        m_log->warn("cannot republish result of {}: {}", entry.job_id, e.what());
+        // Its file is there but no archive (damaged since): the result is lost, so the job runs
+        // again; the damaged file is kept aside. A missing file (a moved folder) is left alone.
+        if (fs::path(entry.archive_path) == fs::absolute(archive_file) && fs::exists(archive_file)) {
+          auto aside = m_archive.run([&] { return archive::move_aside_corrupt(m_config.archive_dir, entry.job_id); });
+          try {
+            m_log->warn("job {}: its archive is damaged; moved aside to {}; the job runs again", entry.job_id,
+                        aside.get().string());
+            entry.state = JobState::queued;
+            m_ledger.set_row_state(entry.job_id, JobState::queued, "its archive was damaged; runs again");
+          } catch (const std::exception& move_error) {
+            m_log->error("job {}: {}", entry.job_id, move_error.what());
+          }
+        }
+      }
     }
     if (entry.state == JobState::running) {
       // Its run ended with this server's death (SIGKILL, out of memory, a crash): counted, so a
       // job that kills its server is failed after max_attempts such runs (the ledger does it).
-      entry.crashes = m_journal.note_crash(entry.job_id);
+      // A journal that cannot be written now (a full disk) counts it in memory only.
+      try {
+        entry.crashes = m_journal.note_crash(entry.job_id);
+      } catch (const std::exception& e) {
+        entry.crashes += 1;
+        m_log->error("journal: cannot count the crash of job {}: {}", entry.job_id, e.what());
+      }
       entry.state = JobState::queued;
       m_log->warn("job {}: its run {} ended with the server ({} of max_attempts = {})", entry.job_id, entry.attempt,
                   entry.crashes, m_config.max_attempts);
@@ -384,16 +471,7 @@ void Server::Impl::recover() {
     // Finished: republish the final status (and result) while inside the retention. A job
     // another server took over is that server's to publish.
     if (entry.state == JobState::handed_over) continue;
-    const std::int64_t age_ns = unix_ns() - entry.updated_unix_ns;
     if (age_ns > retention_ns) continue;
-    std::optional<archive::JobRecord> record;
-    if (entry.state == JobState::done) {
-      try {
-        record = m_archive.run([&] { return archive::read_archive(entry.archive_path); }).get();
-      } catch (const std::exception& e) {
-        m_log->warn("cannot republish result of {}: {}", entry.job_id, e.what());
-      }
-    }
     m_ledger.republish(entry, record ? &*record : nullptr, Clock::now() - std::chrono::nanoseconds(age_ns));
   }
   if (requeued > 0) {

@@ -8,9 +8,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 namespace winnow::server {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -46,9 +51,81 @@ void WorkerPool::request_stop() {
 
 void WorkerPool::loop(std::stop_token stop) {
   while (auto job = m_ledger.next(stop)) {  // it counts as running from here
-    run_one(*job);
+    try {
+      run_one(*job);
+    } catch (const std::exception& e) {
+      // run_one ends every job it can; what still escapes (the bus, the ledger) fails this job only.
+      m_log.error("job {}: {}; failed, the worker goes on", job->id, e.what());
+      try {
+        m_ledger.finish(*job, JobState::failed, std::string("failed: server error: ") + e.what());
+      } catch (...) {
+      }
+    } catch (...) {
+      m_log.error("job {}: an exception of unknown type; the worker goes on", job->id);
+    }
     m_ledger.stopped(*job);
     m_bus.wake();  // the main loop may be draining and waiting for this
+  }
+}
+
+std::optional<std::string> WorkerPool::archive(Job& job, const archive::JobRecord& record, std::string& error,
+                                               bool& stopped) {
+  using namespace std::chrono_literals;
+  const fs::path final_path = archive::archive_path(m_config.archive_dir, job.id);
+  const auto deadline = Clock::now() + from_seconds(m_config.archive_retry_s);
+  auto delay = Clock::duration(1s);
+  int moved_aside = 0;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      return m_archive.run([&] { return archive::write_archive(m_config.archive_dir, record, &m_temporaries).string(); })
+          .get();
+    } catch (const archive::ArchiveExists& e) {
+      // Never overwrite: a finished archive of this job stands (another run's, a server sharing
+      // the folder). A file of the name that is not one (truncated, garbage) is moved aside,
+      // kept, and this run's result takes the name.
+      const auto problem = m_archive.run([&] { return archive::finished_archive_problem(final_path, job.id); }).get();
+      if (!problem) {
+        m_log.warn("{}; keeping it", e.what());
+        return final_path.string();
+      }
+      if (moved_aside++ < 3) {
+        try {
+          const fs::path aside = m_archive.run([&] { return archive::move_aside_corrupt(m_config.archive_dir, job.id); }).get();
+          m_log.warn("job {}: {} is not a finished archive ({}); moved aside to {}", job.id, final_path.string(), *problem,
+                     aside.string());
+          continue;
+        } catch (const std::exception& move_error) {
+          error = move_error.what();
+        }
+      } else {
+        error = final_path.string() + " keeps reappearing and is not a finished archive: " + *problem;
+      }
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    // A full or failing disk (ENOSPC, EIO, a failed fsync): the result is kept here, in memory,
+    // and written again from scratch later. Only when archive_retry_s is spent is it given up.
+    if (Clock::now() + delay > deadline) {
+      error = "cannot archive the result after " + std::to_string(attempt) + " attempt(s) in " +
+              std::to_string(static_cast<int>(m_config.archive_retry_s)) + " s (archive_retry_s): " + error;
+      return std::nullopt;
+    }
+    const double seconds = std::chrono::duration<double>(delay).count();
+    const std::string why = "archive failed (" + shown(error, 300) + "); the result is kept in memory and archived " +
+                            "again in " + std::to_string(static_cast<int>(seconds)) + " s";
+    m_log.warn("job {}: {} (attempt {})", job.id, why, attempt);
+    ProgressReport report;
+    report.phase = "archiving";
+    report.progress = 1.0;
+    m_bus.publish_status(job.id, JobState::running, why, &report, job.attempt);
+    const auto until = Clock::now() + delay;
+    const std::stop_token stop = job.stop.get_token();
+    while (Clock::now() < until && !stop.stop_requested()) std::this_thread::sleep_for(50ms);
+    if (stop.stop_requested()) {
+      stopped = true;
+      return std::nullopt;
+    }
+    delay = std::min<Clock::duration>(2 * delay, 30s);
   }
 }
 
@@ -91,15 +168,21 @@ void WorkerPool::run_one(Job& job) {
       record.accepted_utc = job.accepted_utc;
       record.started_utc = started;
       record.finished_utc = utc_now();
-      std::string path;
-      try {
-        path = m_archive.run([&] { return archive::write_archive(m_config.archive_dir, record).string(); }).get();
-      } catch (const archive::ArchiveExists& e) {
-        // Never overwrite: the first archived result stands.
-        path = archive::archive_path(m_config.archive_dir, job.id).string();
-        m_log.warn("{}; keeping it", e.what());
+      std::string error;
+      bool stopped = false;
+      const auto archived = archive(job, record, error, stopped);
+      if (!archived) {
+        if (stopped) {
+          // Asked to stop while its archive was retried: a cancel cancels; a shutdown leaves it
+          // queued (it runs again: nothing was kept).
+          m_ledger.end_stopped(job);
+        } else {
+          m_log.error("job {} failed: {}", job.id, error);
+          m_ledger.finish(job, JobState::failed, "failed: " + error);
+        }
+        return;
       }
-      path = std::filesystem::absolute(path).string();
+      const std::string path = std::filesystem::absolute(*archived).string();
       m_ledger.finish(job, JobState::done, "", &record, path);
       m_log.info("job {} done in {:.2f} s ({} steps, {:.0f} steps/s), t80 = {:.3f} s, archive {}", job.id,
                  record.wall_s, record.steps,

@@ -2,7 +2,9 @@
 #pragma once
 // The workers: threads that take the next job off the ledger's queue and run it (run_job on this
 // thread with the job's stop token), stream its progress and curve onto the bus, archive a
-// finished run through the one HDF5 thread and end the job through the ledger.
+// finished run through the one HDF5 thread and end the job through the ledger. Nothing a job
+// throws leaves a worker (a journal or disk error would otherwise end the process through
+// std::terminate): it fails that job, and the worker takes the next.
 
 #include "bus.hpp"
 #include "job_ledger.hpp"
@@ -13,6 +15,7 @@
 #include <spdlog/logger.h>
 
 #include <memory>
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <thread>
@@ -23,10 +26,11 @@ namespace winnow::server {
 class WorkerPool {
  public:
   /// `versions`: the software versions archived with each job.
-  WorkerPool(const ServerConfig& config, JobLedger& ledger, Bus& bus, ArchiveThread& archive, std::string versions,
-             spdlog::logger& log)
-      : m_config(config), m_ledger(ledger), m_bus(bus), m_archive(archive), m_versions(std::move(versions)),
-        m_log(log) {}
+  /// `temporaries`: this server's folder for half-written archives.
+  WorkerPool(const ServerConfig& config, JobLedger& ledger, Bus& bus, ArchiveThread& archive,
+             const archive::TemporaryFolder& temporaries, std::string versions, spdlog::logger& log)
+      : m_config(config), m_ledger(ledger), m_bus(bus), m_archive(archive), m_temporaries(temporaries),
+        m_versions(std::move(versions)), m_log(log) {}
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
   ~WorkerPool() { join(); }
@@ -40,11 +44,15 @@ class WorkerPool {
  private:
   void loop(std::stop_token stop);
   void run_one(Job& job);
+  /// Archives a finished run; returns its path, or nullopt with `error` set when it cannot be kept
+  /// (config.archive_retry_s spent) or `stopped` set when the job was asked to stop meanwhile.
+  std::optional<std::string> archive(Job& job, const archive::JobRecord& record, std::string& error, bool& stopped);
 
   const ServerConfig& m_config;
   JobLedger& m_ledger;
   Bus& m_bus;
   ArchiveThread& m_archive;
+  const archive::TemporaryFolder& m_temporaries;
   std::string m_versions;
   spdlog::logger& m_log;
   std::vector<std::jthread> m_threads;

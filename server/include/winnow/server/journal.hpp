@@ -4,6 +4,12 @@
 // was accepted survives SIGKILL and power loss. A job is accepted when its row is committed.
 // Thread-safe (one connection behind a mutex). States are stored by name (job_state.hpp's
 // to_string); a name this build does not know reads as failed (a finished job, never run again).
+// A journal found damaged when opened (PRAGMA quick_check fails, or SQLite says it is not a
+// database) is moved aside, with its -wal and -shm, to `<file>.corrupt-<UTC time>` and a new one
+// is made in its place: the server logs both paths and rebuilds what the archive folder knows
+// (README "Faults"). An error that is not damage (a full disk, EIO, no permission) throws
+// JournalError and touches nothing. Write errors later (SQLITE_FULL, SQLITE_IOERR) throw
+// JournalError from the call; the connection stays usable for the next one.
 
 #include "winnow/server/job_state.hpp"
 
@@ -60,11 +66,27 @@ class Journal {
   [[nodiscard]] bool contains(const std::string& job_id);
   [[nodiscard]] std::vector<JournalEntry> all();
 
+  /// A job found archived (`archive_path`) while rebuilding a journal: a done row, unless the id
+  /// is there already (false). `finished_unix_ns`: when it was archived (the file's time).
+  bool record_archived(const std::string& job_id, const std::string& request_json, const std::string& config_json,
+                       const std::string& archive_path, std::int64_t finished_unix_ns);
+
+  /// Where a damaged journal found at opening was moved (and what was wrong with it); empty when
+  /// the journal opened sound.
+  [[nodiscard]] const std::filesystem::path& moved_aside() const { return m_moved_aside; }
+  [[nodiscard]] const std::string& damage() const { return m_damage; }
+
   void put_crop_set(const std::string& set_id, const std::string& json);
   [[nodiscard]] std::vector<std::pair<std::string, std::string>> crop_sets();
 
  private:
   void exec(const char* sql);
+  /// Opens m_file and checks it; throws JournalDamaged when SQLite finds it damaged.
+  void open_checked();
+  void close();
+  std::filesystem::path m_file;
+  std::filesystem::path m_moved_aside;
+  std::string m_damage;
   std::mutex m_mutex;
   sqlite3* m_db = nullptr;
 };

@@ -21,7 +21,9 @@ struct ServerConfig {
   int workers = 0;                    ///< jobs in parallel; 0 = one per core
   int threads_per_job = 1;            ///< engine threads of one job (a request may ask for fewer)
   std::filesystem::path archive_dir = "winnow-archive";
-  std::filesystem::path journal_path; ///< empty = <archive_dir>/journal.sqlite
+  /// empty = <archive_dir>/journal.sqlite. Each server needs its own: a second server on the same
+  /// journal (or log file) refuses to start (README "Faults": several servers on one archive folder)
+  std::filesystem::path journal_path;
   std::filesystem::path log_file;     ///< empty = <archive_dir>/winnowd.log; "-" = console only
   std::string log_level = "info";     ///< trace | debug | info | warn | error | critical | off
   double status_interval_s = 0.2;     ///< at most one JobStatus and one SeparationSample per job per interval
@@ -44,6 +46,10 @@ struct ServerConfig {
   /// Runs of one job that may end with this server's death (SIGKILL, out of memory, a crash)
   /// before the job is failed instead of run again (counted in the journal).
   int max_attempts = 3;
+  /// A finished run whose archive cannot be written (a full or failing disk: ENOSPC, EIO, a failed
+  /// fsync) keeps its result in memory and is archived again, 1 s, 2 s, 4 s … 30 s apart, for this
+  /// long; only then is the job failed, naming the error (README "Faults").
+  double archive_retry_s = 600.0;
   bool share_work = true;             ///< elect one owner per job through JobClaim (README "Several servers on one domain")
   double claim_settle_s = 0.3;        ///< a bid is decided this long after it is written (the others' bids arrive)
 
