@@ -19,6 +19,11 @@ winnow_target_defaults(job_state_test)
 add_test(NAME service_job_state COMMAND job_state_test)
 set_tests_properties(service_job_state PROPERTIES LABELS "service" TIMEOUT 30)
 
+# The fault-injection shim (LD_PRELOAD): full or failing disks for the fault tests (issue 10,
+# defects 4, 5 and 8), without mount privileges. See fault_shim.c.
+add_library(winnow_fault_shim SHARED fault_shim.c)
+target_link_libraries(winnow_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+
 set(_service_tests
   roundtrip:101
   cancel:102
@@ -44,6 +49,12 @@ set(_service_tests
   drain:134
   cancel_early:135
   drain_cpu:136
+  fault_archive:140
+  fault_journal:141
+  fault_journal_eio:145
+  corrupt_journal:142
+  garbage_archive:143
+  shared_archive_dir:144
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
@@ -54,7 +65,7 @@ foreach(entry ${_service_tests})
   set_tests_properties(service_${name} PROPERTIES
     LABELS "service"
     TIMEOUT 300
-    ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+    ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
 # The job ledger and the workers, white-box, over a real journal and loopback DDS (issue 10,

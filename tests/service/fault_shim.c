@@ -119,12 +119,20 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
   return NEXT(writev)(fd, iov, count);
 }
 
+/// fsync fails once the byte budget is spent (a disk that took the bytes into its cache and then
+/// cannot put them down), with the same switch.
+static int sync_fails(int fd) {
+  if (!matches(fd) || stall_once() || !switched_on()) return 0;
+  const char* after = getenv("WINNOW_FAULT_AFTER_BYTES");
+  return atomic_load(&written_bytes) >= (after != NULL ? atol(after) : 0);
+}
+
 int fsync(int fd) {
-  if (matches(fd) && !stall_once() && switched_on()) return errno = fault_errno(), -1;
+  if (sync_fails(fd)) return errno = fault_errno(), -1;
   return NEXT(fsync)(fd);
 }
 
 int fdatasync(int fd) {
-  if (matches(fd) && !stall_once() && switched_on()) return errno = fault_errno(), -1;
+  if (sync_fails(fd)) return errno = fault_errno(), -1;
   return NEXT(fdatasync)(fd);
 }
