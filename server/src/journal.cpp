@@ -145,7 +145,7 @@ void Journal::open_checked() {
     const std::string message = m_db ? sqlite3_errmsg(m_db) : "out of memory";
     const int code = m_db ? sqlite3_extended_errcode(m_db) : SQLITE_NOMEM;
     close();
-    if (is_damage(code)) throw JournalDamaged("journal " + m_file.string() + ": " + message);
+    if (is_damage(code)) throw JournalDamaged(message);
     throw JournalError("cannot open journal " + m_file.string() + ": " + message);
   }
   sqlite3_extended_result_codes(m_db, 1);
@@ -167,11 +167,11 @@ void Journal::open_checked() {
     const std::string message = sqlite3_errmsg(m_db);
     sqlite3_finalize(check);
     if (rc != SQLITE_DONE && is_damage(code)) {
-      throw JournalDamaged("journal " + m_file.string() + ": " + message);
+      throw JournalDamaged(message);
     }
     if (rc != SQLITE_DONE) throw JournalError("journal " + m_file.string() + ": quick_check: " + message);
     if (!problems.empty()) {
-      throw JournalDamaged("journal " + m_file.string() + ": quick_check: " + problems.substr(0, 500));
+      throw JournalDamaged("quick_check: " + problems.substr(0, 500));
     }
   }
   try {
