@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <initializer_list>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -466,7 +467,9 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
         for (double o : read_table(g, "straw_offsets", {1}, rows, columns)) {
           const double last = s.straw_offsets.empty() ? 0.0 : static_cast<double>(s.straw_offsets.back());
           if (!(o >= last && o <= static_cast<double>(s.straw_nodes_m.size()) && o == std::floor(o))) {
-            throw std::runtime_error("dataset " + g.getObjName() + "/straw_offsets: value " + std::to_string(o) +
+            char shown_value[32];
+            std::snprintf(shown_value, sizeof shown_value, "%.6g", o);
+            throw std::runtime_error("dataset " + g.getObjName() + "/straw_offsets: value " + shown_value +
                                      ", expected whole numbers rising from 0 to " +
                                      std::to_string(s.straw_nodes_m.size()) + " (the straw nodes)");
           }
