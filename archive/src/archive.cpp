@@ -466,7 +466,9 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
         // undefined behaviour, an offset past the nodes a read out of bounds for the reader).
         for (double o : read_table(g, "straw_offsets", {1}, rows, columns)) {
           const double last = s.straw_offsets.empty() ? 0.0 : static_cast<double>(s.straw_offsets.back());
-          if (!(o >= last && o <= static_cast<double>(s.straw_nodes_m.size()) && o == std::floor(o))) {
+          const bool first = s.straw_offsets.empty();
+          if (!(o >= last && o <= static_cast<double>(s.straw_nodes_m.size()) && o == std::floor(o)) ||
+              (first && o != 0.0)) {
             char shown_value[32];
             std::snprintf(shown_value, sizeof shown_value, "%.6g", o);
             throw std::runtime_error("dataset " + g.getObjName() + "/straw_offsets: value " + shown_value +
