@@ -16,4 +16,5 @@ add_executable(archive_fuzz archive_fuzz.cpp)
 target_link_libraries(archive_fuzz PRIVATE winnow::archive hdf5::hdf5_cpp hdf5::hdf5)
 winnow_target_defaults(archive_fuzz)
 add_test(NAME archive_fuzz COMMAND archive_fuzz 300 1)
-set_tests_properties(archive_fuzz PROPERTIES LABELS "fuzz" TIMEOUT 300)
+set_tests_properties(archive_fuzz PROPERTIES LABELS "fuzz" TIMEOUT 300
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-hdf5.supp")
