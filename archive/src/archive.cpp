@@ -367,10 +367,10 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
     file.flush(H5F_SCOPE_GLOBAL);
     file.close();
   } catch (const H5::Exception& e) {
+    const std::string why = io_error_note(errno);  // before the remove can change errno
     std::error_code ignored;
     fs::remove(temporary, ignored);
-    throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg() +
-                             io_error_note(errno));
+    throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg() + why);
   }
   try {
     // The bytes durable before the name appears; a failed fsync is a failed write.
