@@ -4,5 +4,6 @@
 add_library(winnow_archive STATIC src/archive.cpp)
 add_library(winnow::archive ALIAS winnow_archive)
 target_include_directories(winnow_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(winnow_archive PRIVATE hdf5::hdf5_cpp hdf5::hdf5)
+find_package(ZLIB REQUIRED)  # crc32() of the archive seal (HDF5 links zlib already)
+target_link_libraries(winnow_archive PRIVATE hdf5::hdf5_cpp hdf5::hdf5 ZLIB::ZLIB)
 winnow_target_defaults(winnow_archive)

@@ -2,6 +2,7 @@
 #include "winnow/archive/archive.hpp"
 
 #include <H5Cpp.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -290,6 +291,77 @@ void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& te
 
 }  // namespace
 
+namespace {
+
+constexpr hsize_t seal_bytes = 512;  // the smallest user block HDF5 allows
+constexpr char seal_magic[] = "winnow-archive-seal ";
+
+/// CRC-32 and size of what follows the user block.
+std::pair<std::uint32_t, std::uint64_t> crc_after_seal(int fd, const fs::path& file) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  std::uint64_t size = 0;
+  std::vector<unsigned char> buffer(1 << 20);
+  off_t offset = static_cast<off_t>(seal_bytes);
+  for (;;) {
+    const ssize_t n = ::pread(fd, buffer.data(), buffer.size(), offset);
+    if (n < 0) throw std::runtime_error("cannot read " + file.string() + ": " + std::strerror(errno));
+    if (n == 0) break;
+    crc = crc32(crc, buffer.data(), static_cast<uInt>(n));
+    size += static_cast<std::uint64_t>(n);
+    offset += n;
+  }
+  return {static_cast<std::uint32_t>(crc), size};
+}
+
+/// Throws when the file carries a seal that does not match it; a file without one passes.
+void check_seal(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;  // HDF5 says why it cannot open it
+  char head[seal_bytes + 1] = {};
+  const ssize_t n = ::pread(fd, head, seal_bytes, 0);
+  if (n < static_cast<ssize_t>(sizeof seal_magic - 1) || std::strncmp(head, seal_magic, sizeof seal_magic - 1) != 0) {
+    ::close(fd);
+    return;
+  }
+  unsigned stored_crc = 0;
+  unsigned long long stored_size = 0;
+  const bool parsed = std::sscanf(head + sizeof seal_magic - 1, "crc32=%8x size=%llu", &stored_crc, &stored_size) == 2;
+  std::pair<std::uint32_t, std::uint64_t> found{};
+  try {
+    found = crc_after_seal(fd, file);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  if (!parsed || found.first != stored_crc || found.second != stored_size) {
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "sealed crc32=%08x size=%llu, found crc32=%08x size=%llu", stored_crc,
+                  stored_size, found.first, static_cast<unsigned long long>(found.second));
+    throw std::runtime_error("archive " + file.string() + " fails its seal: damaged or changed after it was written (" +
+                             detail + ")");
+  }
+}
+
+}  // namespace
+
+void seal_archive(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open " + file.string() + " to seal it: " + std::strerror(errno));
+  try {
+    const auto [crc, size] = crc_after_seal(fd, file);
+    char head[seal_bytes] = {};
+    std::snprintf(head, sizeof head, "%scrc32=%08x size=%llu\n", seal_magic, crc, static_cast<unsigned long long>(size));
+    if (::pwrite(fd, head, seal_bytes, 0) != static_cast<ssize_t>(seal_bytes)) {
+      throw std::runtime_error("cannot seal " + file.string() + ": " + std::strerror(errno));
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
+
 fs::path archive_path(const fs::path& dir, const std::string& job_id) { return dir / (job_id + ".h5"); }
 
 std::size_t max_job_id_bytes(const fs::path& dir) {
@@ -318,7 +390,9 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
     // a flipped byte in a header is an error at open, not a misread (h5py and HDF5 ≥ 1.8 read it).
     H5::FileAccPropList access;
     access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V110);
-    H5::H5File file(temporary.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+    H5::FileCreatPropList creation;
+    creation.setUserblock(seal_bytes);  // room for the seal
+    H5::H5File file(temporary.string(), H5F_ACC_TRUNC, creation, access);
     H5::Group job_root = file.createGroup("job");
     H5::Group job = job_root.createGroup(record.job_id);
     put(job, "job_id", record.job_id);
@@ -373,6 +447,7 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
     throw std::runtime_error("HDF5 error writing " + temporary.string() + ": " + e.getDetailMsg() + why);
   }
   try {
+    seal_archive(temporary);
     // The bytes durable before the name appears; a failed fsync is a failed write.
     sync_file(temporary);
     if (!record.snapshots.empty()) write_xdmf(dir, record, temporaries->path());
@@ -397,6 +472,7 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
   H5::Exception::dontPrint();
   JobRecord record;
   try {
+    check_seal(path);  // before HDF5 parses anything
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     H5::Group root = file.openGroup("job");
     if (root.getNumObjs() != 1) throw std::runtime_error(path.string() + ": expected exactly one job in /job");

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 namespace winnow::server {
 namespace {
@@ -51,16 +52,19 @@ archive::JobRecord record_of(const std::string& id) {
 
 /// Replaces dataset `path` of `file` by a float64 one of `dims` (rank = dims.size()), filled with 1.
 void replace(const fs::path& file, const std::string& path, std::vector<hsize_t> dims, double value = 1.0) {
-  H5::H5File h5(file.string(), H5F_ACC_RDWR);
-  const auto slash = path.rfind('/');
-  H5::Group group = h5.openGroup(path.substr(0, slash));
-  group.unlink(path.substr(slash + 1));
-  hsize_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  std::vector<double> values(n, value);
-  H5::DataSet d = group.createDataSet(path.substr(slash + 1), H5::PredType::NATIVE_DOUBLE,
-                                      H5::DataSpace(static_cast<int>(dims.size()), dims.data()));
-  if (n > 0) d.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  {
+    H5::H5File h5(file.string(), H5F_ACC_RDWR);
+    const auto slash = path.rfind('/');
+    H5::Group group = h5.openGroup(path.substr(0, slash));
+    group.unlink(path.substr(slash + 1));
+    hsize_t n = 1;
+    for (hsize_t d : dims) n *= d;
+    std::vector<double> values(n, value);
+    H5::DataSet d = group.createDataSet(path.substr(slash + 1), H5::PredType::NATIVE_DOUBLE,
+                                        H5::DataSpace(static_cast<int>(dims.size()), dims.data()));
+    if (n > 0) d.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  }
+  archive::seal_archive(file);  // a well-formed file of a wrong writer: it passes the seal
 }
 
 std::string read_error(const fs::path& file) {
@@ -114,6 +118,7 @@ TEST(ArchiveFaults, AbsurdSizeIsRefusedBeforeAllocating) {
     properties.setChunk(2, chunk);
     job.createDataSet("curve", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims, max_dims), properties);
   }
+  archive::seal_archive(file);
   EXPECT_NE(read_error(file).find("dataset /job/size/curve: 1099511627776 × 2 values, more than the 67108864"),
             std::string::npos)
       << read_error(file);
@@ -132,8 +137,33 @@ TEST(ArchiveFaults, AttributeOfManyValuesIsRefused) {
     job.createAttribute("wall_s", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n))
         .write(H5::PredType::NATIVE_DOUBLE, values);
   }
+  archive::seal_archive(file);
   EXPECT_NE(read_error(file).find("attribute /job/attribute/wall_s: 4 values, expected one"), std::string::npos)
       << read_error(file);
+  fs::remove_all(dir);
+}
+
+TEST(ArchiveFaults, SealCatchesAFlippedByteAnywhere) {
+  // Every byte after the user block is covered: a flip in raw data (which HDF5 would read back
+  // as a wrong number) or in the global heap (where HDF5 1.10.8 reads past a buffer) is an error.
+  const fs::path dir = fresh_dir("seal");
+  const fs::path file = archive::write_archive(dir, record_of("seal"));
+  std::string bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    bytes = text.str();
+  }
+  ASSERT_EQ(bytes.rfind("winnow-archive-seal crc32=", 0), 0u) << "no seal at the start of the file";
+  const fs::path copy = dir / "copy.h5";
+  for (std::size_t at : {std::size_t{512}, bytes.size() / 3, bytes.size() / 2, bytes.size() - 1}) {
+    std::string flipped = bytes;
+    flipped[at] = static_cast<char>(flipped[at] ^ 0x20);
+    std::ofstream(copy, std::ios::binary | std::ios::trunc).write(flipped.data(), static_cast<std::streamsize>(flipped.size()));
+    EXPECT_NE(read_error(copy).find("fails its seal"), std::string::npos) << "flip at " << at << ": " << read_error(copy);
+  }
+  EXPECT_EQ(read_error(file), "");
   fs::remove_all(dir);
 }
 
@@ -146,7 +176,9 @@ TEST(ArchiveFaults, FinishedArchiveProblem) {
   const fs::path truncated = dir / "truncated.h5";
   {
     std::ifstream in(file, std::ios::binary);
-    std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string bytes = text.str();
     std::ofstream(truncated, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
   }
   EXPECT_TRUE(archive::finished_archive_problem(truncated, "done").has_value());
@@ -157,6 +189,7 @@ TEST(ArchiveFaults, FinishedArchiveProblem) {
     H5::H5File h5(file.string(), H5F_ACC_RDWR);
     h5.openGroup("/job/done").unlink("fit");
   }
+  archive::seal_archive(file);
   EXPECT_TRUE(archive::finished_archive_problem(file, "done").has_value()) << "an archive without a fit counted";
   fs::remove_all(dir);
 }

@@ -13,6 +13,9 @@
 //             and type (float64, int32, fixed string)
 //   attribute a scalar attribute replaced by an array of 1–4 values, or a number by a string
 //   offsets   straw_offsets holding NaN, −1, 1e300, a value past the nodes, or falling values
+// The byte flips and cuts are caught by the archive's seal (archive.hpp) before HDF5 parses the
+// file; the API mutations are sealed again (a wrong writer's well-formed file), so they reach the
+// reader's checks of rank, shape, size and values.
 // Usage: archive_fuzz [count = 300] [seed = 1]. Prints what each kind of input gave.
 #include "winnow/archive/archive.hpp"
 
@@ -25,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <map>
 #include <random>
 #include <string>
@@ -66,7 +70,9 @@ JobRecord small_record() {
 
 std::vector<char> bytes_of(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 void write_bytes(const fs::path& file, const std::vector<char>& bytes, std::size_t size) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
@@ -198,6 +204,8 @@ int main(int argc, char** argv) {
       if (kind == "dataset") replace_dataset(input, rng);
       if (kind == "attribute") replace_attribute(input, rng);
       if (kind == "offsets") bad_offsets(input, rng);
+      // A well-formed file of a wrong writer passes the seal, so the reader's own checks are hit.
+      if (kind == "dataset" || kind == "attribute" || kind == "offsets") winnow::archive::seal_archive(input);
     } catch (const H5::Exception& e) {
       std::fprintf(stderr, "input %d (%s): cannot make the mutation: %s\n", i, kind.c_str(), e.getDetailMsg().c_str());
       return 2;

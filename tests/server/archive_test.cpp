@@ -81,6 +81,7 @@ TEST(Archive, KeepsTheSettlingAndTheBed) {
       job.removeAttr(name);
     }
   }
+  archive::seal_archive(archive::archive_path(dir, "bed"));  // the change is the test's: sealed again
   const archive::JobRecord older = archive::read_archive(archive::archive_path(dir, "bed"));
   EXPECT_TRUE(std::isfinite(older.fit.a));
   EXPECT_FALSE(older.settle_capped);
@@ -171,6 +172,7 @@ TEST(Archive, OlderStrawTableHasTimeAndMassOnly) {
     job.createDataSet("straw_passed", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims))
         .write(rows, H5::PredType::NATIVE_DOUBLE);
   }
+  archive::seal_archive(file);  // the change is the test's: sealed again
   const archive::JobRecord read = archive::read_archive(file);
   ASSERT_EQ(read.straw_passed.size(), 2u);
   EXPECT_EQ(read.straw_passed[1].t_s, 0.75);
@@ -193,6 +195,7 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
     fit.removeAttr("t50_raw");
     fit.removeAttr("t90_raw");
   }
+  archive::seal_archive(file);  // the change is the test's: sealed again
   const archive::JobRecord read = archive::read_archive(file);
   EXPECT_TRUE(std::isfinite(read.fit.a));
   EXPECT_TRUE(std::isnan(read.fit.t50_raw_s));

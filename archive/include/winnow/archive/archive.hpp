@@ -21,6 +21,14 @@
 //     snapshots/{k}/      attribute time_s, box_z_m; sphere_positions (n × 3) [m],
 //                         sphere_radii (n) [m], straw_nodes (p × 3) [m], straw_offsets (straws + 1)
 // plus `<id>.xmf`, an XDMF sidecar with one grid per snapshot (grains as points) for ParaView.
+// The seal: the file starts with a 512-byte HDF5 user block (HDF5, h5py and h5dump skip it) that
+// holds "winnow-archive-seal crc32=<8 hex> size=<bytes>", the CRC-32 of everything after the
+// block, written when the file is complete. read_archive checks it before HDF5 parses a byte, so
+// a flipped byte or a cut is a clean error: HDF5 1.10.8 itself reads past a buffer on some
+// damaged files (a size in the global heap, which holds the JSON strings and has no checksum of
+// its own; found by tests/server/archive_fuzz.cpp). Archives are write-once: one changed after
+// it was sealed (h5py in r+ mode) fails the check too. A file without a seal (written before
+// it, or by another program) is read unchecked.
 // The file is written as `<id>.h5.tmp` inside the writer's own temporary folder (TemporaryFolder,
 // `<dir>/.winnowd-XXXXXX/`), fsynced, and hard-linked into place only when complete; the link
 // fails if the name exists, so an archived result is never overwritten; the folder is fsynced
@@ -175,6 +183,10 @@ std::filesystem::path write_archive(const std::filesystem::path& dir, const JobR
 /// an attribute that is not one value, snapshot offsets out of range), naming the dataset or
 /// attribute; never reads past what it allocated.
 [[nodiscard]] JobRecord read_archive(const std::filesystem::path& file, bool with_snapshots = false);
+
+/// Seals a complete archive file made with the 512-byte user block (write_archive does it; a test
+/// that changes an archive through the HDF5 API seals it again to reach the reader's other checks).
+void seal_archive(const std::filesystem::path& file);
 
 /// Why `file` is not the finished archive of job `job_id` (it does not open, it is truncated,
 /// holds another job, or has no curve or fit), or nullopt when it is one.
