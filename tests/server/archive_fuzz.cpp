@@ -72,7 +72,8 @@ std::vector<char> bytes_of(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  return text.str();
+  const std::string bytes = text.str();
+  return {bytes.begin(), bytes.end()};
 }
 void write_bytes(const fs::path& file, const std::vector<char>& bytes, std::size_t size) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
