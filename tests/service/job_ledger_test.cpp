@@ -67,7 +67,8 @@ struct Rig {
     fs::remove_all(config.archive_dir);
   }
   void start_workers(int count) {
-    workers.emplace(config, *ledger, *bus, archive, "test", log);
+    if (!temporaries) temporaries.emplace(config.archive_dir, "job_ledger_test");
+    workers.emplace(config, *ledger, *bus, archive, *temporaries, "test", log);
     workers->start(count);
   }
   /// Waits until the ledger holds nothing and counts nothing running.
@@ -86,6 +87,7 @@ struct Rig {
   std::optional<Bus> bus;
   std::optional<JobLedger> ledger;
   ArchiveThread archive;
+  std::optional<archive::TemporaryFolder> temporaries;  ///< before the workers, which use it
   std::optional<WorkerPool> workers;
   json request;
   std::optional<experiment::ValidExperiment> experiment;
