@@ -15,7 +15,9 @@ note "killed the server during job $id"
 start_server s1 --workers 1
 wait "$submitter" || fail "the waiting client did not get the result (exit $?): $(cat "$work/submit.txt")"
 [[ $(ls "$work/s1"/*.h5 | wc -l) == 1 ]] || fail "expected exactly one archive"
-[[ -z $(ls -a "$work/s1" | grep '\.tmp$') ]] || fail "a temporary archive is left"
+[[ -z $(find "$work/s1" -name '*.tmp') ]] || fail "a temporary archive is left: $(find "$work/s1" -name '*.tmp')"
+# the killed server's temporary folder is gone; only the running server's own is there
+[[ $(find "$work/s1" -maxdepth 1 -name '.winnowd-*' | wc -l) == 1 ]] || fail "temporary folders: $(find "$work/s1" -maxdepth 1 -name '.winnowd-*')"
 runs=$(grep -c "running job $id" "$work/s1/winnowd.log")
 [[ $runs == 2 ]] || fail "job ran $runs times in the log (1 killed + 1 after restart expected)"
 attempts=$(sqlite3 "$work/s1/journal.sqlite" "select attempt||' '||state from jobs where job_id='$id'")
