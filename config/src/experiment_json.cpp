@@ -13,12 +13,40 @@ namespace {
 using engine::ConfigError;
 using nlohmann::json;
 
+constexpr std::size_t max_length = 80;
+
+// The JSON text of `value`, written only as far as a message shows it: at most max_length bytes
+// and 8 levels deep ("…" for what is left out). json::dump() recurses once per level and writes
+// everything, so a value nested 200 000 deep (a 400 kB file) overflowed the stack, and a
+// 10⁶-element array was written whole to show 80 bytes of it (issue 10, decode fuzzing).
+void write_bounded(const json& value, std::string& out, int depth) {
+  if (out.size() > max_length) return;
+  if (!value.is_structured()) {
+    // A string that is not UTF-8 is written with U+FFFD in place of its bad bytes (dump() would throw).
+    out += value.dump(-1, ' ', false, json::error_handler_t::replace);
+    return;
+  }
+  const bool object = value.is_object();
+  out += object ? '{' : '[';
+  if (depth >= 8 && !value.empty()) {
+    out += "…";
+  } else {
+    bool first = true;
+    for (auto it = value.begin(); it != value.end() && out.size() <= max_length; ++it) {
+      if (!first) out += ',';
+      first = false;
+      if (object) out += json(it.key()).dump(-1, ' ', false, json::error_handler_t::replace) + ':';
+      write_bounded(*it, out, depth + 1);
+    }
+  }
+  out += object ? '}' : ']';
+}
+
 std::string describe(const json& value) {
-  // A string that is not UTF-8 is written with U+FFFD in place of its bad bytes (dump() would
-  // throw), and the text is cut at a character boundary: a 10 MB string must not become a 10 MB
-  // message, nor a message that is no longer UTF-8.
-  const std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
-  constexpr std::size_t max_length = 80;
+  // The text is cut at a character boundary: a 10 MB string must not become a 10 MB message, nor
+  // a message that is no longer UTF-8.
+  std::string text;
+  write_bounded(value, text, 0);
   const std::string_view head = utf8_prefix(text, max_length);
   if (head.size() == text.size()) return text;
   std::string out(head);
@@ -52,6 +80,10 @@ struct FieldReader {
   }
   void read(const std::string& field, const json& v, int& out) {
     if (!v.is_number_integer()) return errors.push_back({field, describe(v), "an integer"});
+    // An unsigned past INT64_MAX read as long long wraps to a negative (2⁶⁴ − 1 became −1).
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > INT32_MAX) {
+      return errors.push_back({field, describe(v), "a 32-bit integer"});
+    }
     const auto value = v.get<long long>();
     if (value < INT32_MIN || value > INT32_MAX) return errors.push_back({field, describe(v), "a 32-bit integer"});
     out = static_cast<int>(value);
@@ -86,7 +118,8 @@ struct FieldReader {
     for (const auto& [key, value] : object.items()) {
       bool allowed = seen.contains(key);
       for (const char* extra : also_allowed) allowed = allowed || key == extra;
-      if (!allowed) errors.push_back({prefix + "." + key, describe(value), "no such field (misspelt?)"});
+      // A key is untrusted text too: shown, so the error stays UTF-8 (issue 10, decode fuzzing).
+      if (!allowed) errors.push_back({prefix + "." + shown(key), describe(value), "no such field (misspelt?)"});
     }
   }
 };
@@ -153,7 +186,7 @@ experiment::ValidExperiment experiment_from_json(const json& document) {
   }
   for (const auto& [key, value] : document.items()) {
     if (key != "preset" && key != "crop" && key != "settings") {
-      errors.push_back({key, describe(value), "no such field (the document holds \"preset\", \"crop\", \"settings\")"});
+      errors.push_back({shown(key), describe(value), "no such field (the document holds \"preset\", \"crop\", \"settings\")"});
     }
   }
   experiment::ExperimentConfig config = base.value_or(experiment::ExperimentConfig{});

@@ -297,13 +297,24 @@ engine::TimeStepLimits time_step_limits(const ExperimentConfig& config) {
 
 }  // namespace detail
 
+namespace {
+/// round(x) as a count, saturated at max_body_count: a ratio of valid (positive, finite) values
+/// can still be 10³⁰⁰ or +Inf (a straw 5e-324 m long), and std::llround of that is unspecified
+/// (LLONG_MIN here) — 2⁶³ straws whose node count wrapped to a few, so validate() passed the body
+/// limit and laid the fill for ever (issue 10, decode fuzzing).
+std::size_t saturated_count(double x) {
+  constexpr double max_body_count = 1e15;  // × 65 nodes a straw still fits in 64 bits
+  if (!(x >= 0.0)) return 0;
+  return static_cast<std::size_t>(std::llround(std::min(x, max_body_count)));
+}
+}  // namespace
+
 BodyCount body_count(const ExperimentConfig& config) {
   const auto& c = config.crop;
   const auto& s = config.settings;
   BodyCount count;
-  count.straws = static_cast<std::size_t>(
-      std::llround(s.straw_area_density_kg_per_m2 * footprint_m2(s) / straw_mass_kg(c)));
-  count.kernels = static_cast<std::size_t>(std::llround(s.grain_area_density_kg_per_m2 * footprint_m2(s) / c.grain_mass_kg));
+  count.straws = saturated_count(s.straw_area_density_kg_per_m2 * footprint_m2(s) / straw_mass_kg(c));
+  count.kernels = saturated_count(s.grain_area_density_kg_per_m2 * footprint_m2(s) / c.grain_mass_kg);
   count.nodes_per_straw = static_cast<std::size_t>(c.straw_segments + 1);
   return count;
 }

@@ -46,7 +46,7 @@ class Checker {
 };
 
 // Every problem of validate(), in the order the checks run.
-std::vector<ConfigError> problems(const ExperimentConfig& config) {
+std::vector<ConfigError> problems(const ExperimentConfig& config, const BodyLimit& limit) {
   std::vector<ConfigError> errors;
   Checker check(errors);
   const auto& c = config.crop;
@@ -114,8 +114,20 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
     check.fail("settings.sample_interval_s", s.sample_interval_s,
                "≥ settings.duration_s / 1e6 (" + number_text(s.duration_s / 1.0e6) + "): at most a million samples");
   }
+  // Each bad time is named, the first ten of them: 10⁶ bad times made 10⁶ errors (457 MB and
+  // 14 s in winnow-run; issue 10, decode fuzzing). The rest are counted in one more.
+  constexpr std::size_t named_snapshot_errors = 10;
+  std::size_t bad_snapshots = 0;
   for (std::size_t i = 0; i < s.snapshot_times_s.size(); ++i) {
-    check.in_range("settings.snapshot_times_s[" + std::to_string(i) + "]", s.snapshot_times_s[i], 0.0, s.duration_s);
+    const double t = s.snapshot_times_s[i];
+    if (std::isfinite(t) && t >= 0.0 && t <= s.duration_s) continue;
+    if (++bad_snapshots <= named_snapshot_errors) {
+      check.in_range("settings.snapshot_times_s[" + std::to_string(i) + "]", t, 0.0, s.duration_s);
+    }
+  }
+  if (bad_snapshots > named_snapshot_errors) {
+    check.fail("settings.snapshot_times_s", std::to_string(bad_snapshots - named_snapshot_errors) + " more times",
+               "each in [0, " + number_text(s.duration_s) + "] (settings.duration_s)");
   }
   check.non_negative("settings.dt_s", s.dt_s);
   if (s.threads < 1 || s.threads > 256) check.fail("settings.threads", std::to_string(s.threads), "an integer in [1, 256]");
@@ -156,11 +168,12 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
     check.fail("settings.grain_area_density_kg_per_m2", s.grain_area_density_kg_per_m2,
                "enough for at least one kernel (" + number_text(c.grain_mass_kg / footprint_m2(s)) + " kg/m²)");
   }
-  constexpr std::size_t max_bodies = 2'000'000;
-  const std::size_t bodies = body_count(config).bodies();
-  if (bodies > max_bodies) {
-    check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
-               "a value that gives at most " + std::to_string(max_bodies) + " bodies (this gives " + std::to_string(bodies) + ")");
+  const BodyCount count = body_count(config);
+  if (count.bodies() > limit.max_bodies) {
+    check.fail("settings.box_length_x_m", s.box_length_x_m,
+               "a box and area densities that give at most " + std::to_string(limit.max_bodies) + " bodies: " +
+                   std::to_string(count.kernels) + " grains and " + std::to_string(count.straws) + " straws exceed " +
+                   limit.name + " = " + std::to_string(limit.max_bodies) + " (smaller box or lower area densities)");
   }
   if (!errors.empty()) return errors;
   // The straw fill as laid (measured by laying it) and the grain layer above it start inside the
@@ -187,8 +200,8 @@ std::vector<ConfigError> problems(const ExperimentConfig& config) {
 
 }  // namespace
 
-Validation validate(ExperimentConfig config) {
-  auto errors = problems(config);
+Validation validate(ExperimentConfig config, const BodyLimit& limit) {
+  auto errors = problems(config, limit);
   if (!errors.empty()) return Validation(std::move(errors));
   return Validation(ValidExperiment(std::move(config)));
 }

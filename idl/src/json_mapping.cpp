@@ -75,14 +75,41 @@ struct FieldParser {
     const bool integral = value.is_number_integer() ||
                           (value.is_number_float() && std::floor(value.get<double>()) == value.get<double>());
     if (!integral) return problems.push_back({name, "expected an integer"});
-    const double x = value.get<double>();
-    if (x < static_cast<double>(std::numeric_limits<V>::min()) || x > static_cast<double>(std::numeric_limits<V>::max())) {
-      return problems.push_back({name, "integer out of range"});
+    // The range in exact terms: V's max as a double rounds up (2⁶⁴ − 1 → 2⁶⁴), and converting a
+    // double at or past 2⁶³ to int64, or at 2⁶⁴ to uint64, is undefined behaviour (a 1e19 seed
+    // did both; issue 10, decode fuzzing). So the bound is 2^digits, exclusive, and a float is
+    // converted to V directly.
+    const double upper = std::ldexp(1.0, std::numeric_limits<V>::digits);
+    const double lower = std::is_signed_v<V> ? -upper : 0.0;
+    bool in_range = false;
+    if (value.is_number_unsigned()) {
+      in_range = value.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<V>::max());
+    } else if (value.is_number_integer()) {
+      const auto n = value.get<std::int64_t>();
+      in_range = std::is_signed_v<V> ? (n >= static_cast<std::int64_t>(std::numeric_limits<V>::min()) &&
+                                        n <= static_cast<std::int64_t>(std::numeric_limits<V>::max()))
+                                     : n >= 0;
+    } else {
+      in_range = value.get<double>() >= lower && value.get<double>() < upper;
     }
+    if (!in_range) return problems.push_back({name, "integer out of range"});
     if (member == nullptr) member = alloc_one<V>();
-    *member = value.is_number_unsigned() ? static_cast<V>(value.get<std::uint64_t>()) : static_cast<V>(value.get<std::int64_t>());
+    if (value.is_number_unsigned()) {
+      *member = static_cast<V>(value.get<std::uint64_t>());
+    } else if (value.is_number_integer()) {
+      *member = static_cast<V>(value.get<std::int64_t>());
+    } else {
+      *member = static_cast<V>(value.get<double>());
+    }
   }
 };
+
+/// A key of an untrusted document for a problem's field: bytes that are not UTF-8 become U+FFFD
+/// (the problems are printed and, by `eval` and `sweep`, written as JSON, which must be UTF-8).
+std::string key_text(const std::string& key) {
+  const std::string quoted = json(key).dump(-1, ' ', false, json::error_handler_t::replace);
+  return quoted.substr(1, quoted.size() - 2);
+}
 
 template <class S>
 void fields_from_json(const json& object, S& s, const std::string& prefix, std::vector<FieldProblem>& problems) {
@@ -91,7 +118,7 @@ void fields_from_json(const json& object, S& s, const std::string& prefix, std::
     return;
   }
   for (const auto& [key, value] : object.items()) {
-    const std::string name = prefix + "." + key;
+    const std::string name = prefix + "." + key_text(key);
     bool found = false;
     visit_fields(s, [&](const char* field, auto*& member) {
       if (key != field) return;
@@ -188,7 +215,7 @@ void from_json(const json& document, JobRequest& request, std::vector<FieldProbl
       }
       request.priority = static_cast<std::int32_t>(value.get<std::int64_t>());
     } else {
-      problems.push_back({key, "unknown field (expected preset, crop, settings, job_id, crop_set_id, priority, owner)"});
+      problems.push_back({key_text(key), "unknown field (expected preset, crop, settings, job_id, crop_set_id, priority, owner)"});
     }
   }
 }

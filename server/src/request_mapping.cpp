@@ -78,7 +78,11 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
   if (!out.errors.empty()) return out;
 
   resolved.settings.threads = job_threads(request, limits);
-  experiment::Validation validation = experiment::validate(std::move(resolved));
+  // The body limit goes into validate(): it lays the straw fill, which must not happen for a job
+  // over the limit (seconds to minutes on the main thread).
+  const experiment::BodyLimit body_limit{
+      static_cast<std::size_t>(std::clamp(limits.max_bodies, 0.0, 1e15)), "this server's max_bodies"};
+  experiment::Validation validation = experiment::validate(std::move(resolved), body_limit);
   add(out.errors, validation.errors());
   if (!out.errors.empty()) return out;
 
@@ -91,12 +95,7 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
     out.errors.push_back("settings.duration_s: settle_s + agitation_s + duration_s = " + number_text(simulated) +
                          " s exceeds this server's max_simulated_s = " + number_text(limits.max_simulated_s) + " s");
   }
-  const experiment::BodyCount count = experiment::body_count(valid);
-  if (static_cast<double>(count.bodies()) > limits.max_bodies) {
-    out.errors.push_back("settings.box_length_x_m: " + std::to_string(count.kernels) + " grains and " +
-                         std::to_string(count.straws) + " straws exceed this server's max_bodies = " +
-                         number_text(limits.max_bodies) + " (smaller box or lower area densities)");
-  }
+  const experiment::BodyCount count = experiment::body_count(valid);  // within max_bodies (validate())
   // The step budget: a valid but tiny dt_s makes any simulated time a job of years. The count is
   // an upper bound of what run_experiment steps (the settling may end before settle_s).
   const double dt = experiment::time_step(valid).dt_s;

@@ -8,3 +8,15 @@ target_link_libraries(server_mapping_tests PRIVATE winnow::server winnow::analys
 target_compile_definitions(server_mapping_tests PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 winnow_target_defaults(server_mapping_tests)
 gtest_discover_tests(server_mapping_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# The decoding paths under mutation (issue 10): JSON → experiment, JSON → IDL → JSON → experiment
+# and IDL → JSON → experiment through the server's admission, seeded from examples/. Label fuzz;
+# run it under the asan preset for its sanitizers (README "Testing"). WINNOW_FUZZ_INPUTS sets a
+# longer run.
+add_executable(decode_fuzz decode_fuzz.cpp)
+target_include_directories(decode_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+target_link_libraries(decode_fuzz PRIVATE winnow::server winnow::idl winnow::config winnow::archive spdlog::spdlog)
+target_compile_definitions(decode_fuzz PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+winnow_target_defaults(decode_fuzz)
+add_test(NAME fuzz_decode COMMAND decode_fuzz 3000 1)
+set_tests_properties(fuzz_decode PROPERTIES LABELS "fuzz" TIMEOUT 300)

@@ -128,6 +128,7 @@ struct ExperimentConfig {
 };
 
 class Validation;
+struct BodyLimit;
 
 /// An ExperimentConfig that validate() accepted. Only validate() makes one and nothing changes it
 /// afterwards, so run_experiment and initial_scene take it without checking again (the engine
@@ -140,7 +141,7 @@ class ValidExperiment {
   operator const ExperimentConfig&() const { return m_config; }  // implicit: it is one, read-only
 
  private:
-  friend Validation validate(ExperimentConfig config);
+  friend Validation validate(ExperimentConfig config, const BodyLimit& limit);
   explicit ValidExperiment(ExperimentConfig config) : m_config(std::move(config)) {}
   ExperimentConfig m_config;
 };
@@ -156,16 +157,27 @@ class Validation {
   [[nodiscard]] ValidExperiment value() &&;
 
  private:
-  friend Validation validate(ExperimentConfig config);
+  friend Validation validate(ExperimentConfig config, const BodyLimit& limit);
   explicit Validation(ValidExperiment valid) : m_valid(std::move(valid)) {}
   explicit Validation(std::vector<ConfigError> errors) : m_errors(std::move(errors)) {}
   std::optional<ValidExperiment> m_valid;
   std::vector<ConfigError> m_errors;
 };
 
+/// The most bodies (body_count(): grains + straw nodes) validate() accepts, and who sets it (for
+/// the error). validate() lays the straw fill to measure its height, in a time that grows as the
+/// straw count times a layer's straws, so the count is checked first: a server passes its own
+/// max_bodies here, or one request of 2 million bodies held its main thread for minutes
+/// (issue 10, bus fuzzing).
+struct BodyLimit {
+  std::size_t max_bodies = 2'000'000;
+  std::string name = "the experiment's limit";  ///< e.g. "this server's max_bodies"
+};
+
 /// Checks the crop set and the settings once: every problem, each naming its field, value and
-/// allowed range, including "straw does not fit in the box" and the engine's time-step limit.
-[[nodiscard]] Validation validate(ExperimentConfig config);
+/// allowed range, including "straw does not fit in the box", the body limit and the engine's
+/// time-step limit.
+[[nodiscard]] Validation validate(ExperimentConfig config, const BodyLimit& limit = {});
 
 /// The bodies an experiment makes (DESIGN §2.3), over the box footprint A = box_length_x_m ·
 /// box_length_y_m: straws = round(straw_area_density · A / (L · ML)), kernels =
