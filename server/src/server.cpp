@@ -223,6 +223,16 @@ void Server::Impl::act_on(Verdict verdict) {
     case Verdict::Kind::wait:
       return;
     case Verdict::Kind::reject:
+      if (m_config.share_work && m_sharing.claimed_elsewhere(verdict.id)) {
+        // Another server found the request valid and bid for it: its verdict is the job's. The
+        // servers' verdicts differ only by what they have received — a crop set that reached one
+        // of them (or a later, invalid sample of the set that replaced it at the other) — and two
+        // final states for one request (rejected here, done there) were the bus fuzzer's finding
+        // (issue 10). Should its owner die, the others do not take it over: they do not hold it.
+        m_log->warn("job {}: not rejected here ({}): server(s) bid for it, the job is theirs", shown(verdict.id),
+                    verdict.reason);
+        return;
+      }
       return m_ledger.reject(verdict.id, verdict.reason, 0, verdict.keep);
     case Verdict::Kind::admit:
       if (m_config.share_work) return m_sharing.offer(verdict.id, verdict.request, *verdict.config, false);

@@ -73,6 +73,8 @@ class WorkSharing {
   void note_peer(const std::string& server_id, bool alive);
 
   [[nodiscard]] bool is_candidate(const std::string& id) const { return m_candidates.contains(id); }
+  /// Whether another server has claimed the job (a bid, an owner or a done claim, alive or not).
+  [[nodiscard]] bool claimed_elsewhere(const std::string& id) const { return m_claims.max_round(id) > 0; }
   /// The server whose done claim finished the job, if any did.
   [[nodiscard]] std::optional<std::string> finished_by(const std::string& id) const;
   /// Forgets finished jobs last heard of before `limit` (the retention).

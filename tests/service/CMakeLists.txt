@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The service tier (label "service"): real winnowd and winnow processes over loopback DDS. Each
 # test has its own domain id (101…), so `ctest -j2` is safe.
-add_executable(service_probe service_probe.cpp)
+add_executable(service_probe service_probe.cpp bus_fuzz.cpp)
 target_link_libraries(service_probe PRIVATE winnow::idl hdf5::hdf5)
 winnow_target_defaults(service_probe)
 
@@ -44,6 +44,7 @@ set(_service_tests
   drain:134
   cancel_early:135
   drain_cpu:136
+  bus_fuzz:160
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

@@ -11,6 +11,10 @@
 //                                            naming its field and the servers still work (below)
 //   service_probe cancel-early DOMAIN COUNT PREFIX   COUNT jobs, each cancelled microseconds after its
 //                                            request; exit 0 when every one ends cancelled
+//   service_probe fuzz DOMAIN SAMPLES SEED   the bus fuzzer (bus_fuzz.cpp): SAMPLES seeded raw samples on
+//                                            every topic; exit 0 when every request got one final state
+#include "bus_fuzz.hpp"
+
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -523,6 +527,11 @@ int main(int argc, char** argv) {
   if (args.size() == 4 && args[0] == "cancel-early") {
     return cancel_early(static_cast<std::uint32_t>(std::stoul(args[1])), std::stoi(args[2]), args[3]);
   }
-  std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX\n";
+  if (args.size() == 4 && args[0] == "fuzz") {
+    return winnow::probe::bus_fuzz(static_cast<std::uint32_t>(std::stoul(args[1])), std::stol(args[2]),
+                                   std::stoull(args[3]));
+  }
+  std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | "
+               "cancel-early DOMAIN COUNT PREFIX | fuzz DOMAIN SAMPLES SEED\n";
   return 2;
 }

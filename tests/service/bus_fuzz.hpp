@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// The bus fuzzer of service_probe (bus_fuzz.cpp; issue 10).
+
+#include <cstdint>
+
+namespace winnow::probe {
+
+/// Writes `samples` seeded raw samples on every topic of `domain` (two servers must be on it),
+/// waits for every request's final state and prints a JSON summary; 0 when each request got
+/// exactly one final state and no job ran on two servers.
+int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed);
+
+}  // namespace winnow::probe

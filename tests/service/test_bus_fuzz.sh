@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# The bus fuzzer (issue 10): two servers share a domain; service_probe fuzz writes seeded raw
+# samples on every topic (bus_fuzz.cpp lists the values). Asserted: both servers stay up, every
+# request gets exactly one final state (ids with a final status = request ids; none with two
+# different final states, none finished by both servers), and each server's peak RSS (VmHWM)
+# stays under a stated bound. The servers' limits keep every valid job tiny, so the run is quick:
+# max_bodies 2000 and max_steps 5000 (a job is at most 10⁷ body-steps, well under a second),
+# max_simulated_s 0.5, max_snapshots 5, a short queue (max_queue 8: a flood is answered "queue
+# is full" at once) and crop_set_wait_s 0.5. $WINNOW_FUZZ_SAMPLES (default 10000) and
+# $WINNOW_FUZZ_SEED (default 1) choose the run: the nightly mode is e.g. WINNOW_FUZZ_SAMPLES=200000.
+source "$(dirname "$0")/common.sh"
+samples=${WINNOW_FUZZ_SAMPLES:-10000}
+seed=${WINNOW_FUZZ_SEED:-1}
+short_lease
+cat >"$work/winnowd.json" <<JSON
+{"max_bodies": 2000, "max_steps": 5000, "max_simulated_s": 0.5, "max_snapshots": 5,
+ "max_queue": 8, "crop_set_wait_s": 0.5, "claim_settle_s": 0.1}
+JSON
+declare -A pid
+LOG_LEVEL=warn start_server s1 --workers 1 --config "$work/winnowd.json"; pid[s1]=$server_pid
+LOG_LEVEL=warn start_server s2 --workers 1 --config "$work/winnowd.json"; pid[s2]=$server_pid
+client --timeout 20 list >/dev/null || fail "servers not up"
+sleep 1  # both see each other (work sharing elects one owner per job)
+rc=0
+"$PROBE" fuzz "$domain" "$samples" "$seed" >"$work/fuzz.json" || rc=$?
+jq -c '{sent, write_errors, requests, ids_with_final_status, ids_with_two_final_states, ids_finished_by_two_servers,
+        final_states, missing, conflicts, write_s, total_s}' "$work/fuzz.json" >&2 || cat "$work/fuzz.json" >&2
+for s in s1 s2; do kill -0 "${pid[$s]}" 2>/dev/null || fail "server $s died during the fuzz"; done
+((rc == 0)) || fail "fuzz: not every request got exactly one final state (probe exit $rc)"
+# Peak RSS bound: a server holds at most a few samples of 10⁶ bytes or elements at once (16 MB
+# each at most: a 10⁶-element sequence of doubles) beside its idle ~60 MB (Cyclone, HDF5, the
+# engine of one tiny job); the 400 MB of test_bad_input.sh's 10 MB strings is the bound here too.
+for s in s1 s2; do
+  hwm=$(hwm_kb "${pid[$s]}")
+  note "server $s peak RSS ${hwm} kB"
+  ((hwm < 400000)) || fail "server $s peak RSS ${hwm} kB is over the 400000 kB bound"
+  ! grep -q "dropped, the server goes on" "$work/$s/winnowd.log" ||
+    note "$s: $(grep -c 'dropped, the server goes on' "$work/$s/winnowd.log") samples reached an exception (logged, dropped)"
+done
+client --timeout 10 list >/dev/null || fail "the servers do not answer after the fuzz"
