@@ -45,6 +45,7 @@ set(_service_tests
   cancel_early:135
   drain_cpu:136
   bus_fuzz:160
+  split_verdict:161
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
