@@ -13,11 +13,11 @@ using nlohmann::json;
 
 // The seed from {"seed": value}, or the problem.
 std::string seed_of(const json& value) {
-  dds::Sample<ExperimentSettings> settings;
+  dds::Sample<JobRequest> request;  // a sample type with topic traits, holding the settings
   std::vector<FieldProblem> problems;
-  from_json(json{{"seed", value}}, *settings, "settings", problems);
+  from_json(json{{"seed", value}}, request->settings, "settings", problems);
   if (!problems.empty()) return problems[0].message();
-  return std::to_string(*settings->seed);
+  return std::to_string(*request->settings.seed);
 }
 
 TEST(IntegerMapping, UnsignedLongLongFromADoubleIsExact) {
@@ -31,10 +31,10 @@ TEST(IntegerMapping, UnsignedLongLongFromADoubleIsExact) {
 
 TEST(IntegerMapping, LongFromADoubleIsInItsRange) {
   const auto segments = [](const json& value) {
-    dds::Sample<CropProperties> crop;
+    dds::Sample<JobRequest> request;
     std::vector<FieldProblem> problems;
-    from_json(json{{"straw_segments", value}}, *crop, "crop", problems);
-    return problems.empty() ? std::to_string(*crop->straw_segments) : problems[0].message();
+    from_json(json{{"straw_segments", value}}, request->crop, "crop", problems);
+    return problems.empty() ? std::to_string(*request->crop.straw_segments) : problems[0].message();
   };
   EXPECT_EQ(segments(2147483647.0), "2147483647");
   EXPECT_EQ(segments(-2147483648.0), "-2147483648");
