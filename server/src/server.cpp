@@ -140,6 +140,17 @@ struct Server::Impl {
   void take_claims();
   void dispose_expired();
   void publish_info();
+  /// The rejections held since claim_settle_s: each published unless another server bid for the
+  /// job meanwhile. The servers' verdicts differ only by what they have received — a crop set
+  /// that reached one of them, or another sample of the same set id — and two final states for
+  /// one request (rejected by one server, done by the other) were the bus fuzzer's finding
+  /// (issue 10). A job left to its bidder is not taken over here should the bidder die.
+  void reject_due();
+  struct PendingReject {
+    Verdict verdict;
+    Clock::time_point due;
+  };
+  std::map<std::string, PendingReject> m_pending_rejects;
 };
 
 Server::Impl::Impl(ServerConfig c)
@@ -194,7 +205,7 @@ void Server::Impl::publish_info() {
 
 void Server::Impl::handle_request(const msg::JobRequest& request) {
   act_on(m_admission.check(request, [&](const std::string& id) {
-    if (m_ledger.find(id) || m_sharing.is_candidate(id)) return true;
+    if (m_ledger.find(id) || m_sharing.is_candidate(id) || m_pending_rejects.contains(id)) return true;
     if (const auto finisher = m_sharing.finished_by(id)) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
       return true;
@@ -223,14 +234,11 @@ void Server::Impl::act_on(Verdict verdict) {
     case Verdict::Kind::wait:
       return;
     case Verdict::Kind::reject:
-      if (m_config.share_work && m_sharing.claimed_elsewhere(verdict.id)) {
-        // Another server found the request valid and bid for it: its verdict is the job's. The
-        // servers' verdicts differ only by what they have received — a crop set that reached one
-        // of them (or a later, invalid sample of the set that replaced it at the other) — and two
-        // final states for one request (rejected here, done there) were the bus fuzzer's finding
-        // (issue 10). Should its owner die, the others do not take it over: they do not hold it.
-        m_log->warn("job {}: not rejected here ({}): server(s) bid for it, the job is theirs", shown(verdict.id),
-                    verdict.reason);
+      if (m_config.share_work && verdict.keep) {
+        // Held for claim_settle_s, as a bid is (reject_due()): another server may find the request
+        // valid and bid for it, and then its verdict is the job's.
+        const std::string id = verdict.id;
+        m_pending_rejects.emplace(id, PendingReject{std::move(verdict), Clock::now() + from_seconds(m_config.claim_settle_s)});
         return;
       }
       return m_ledger.reject(verdict.id, verdict.reason, 0, verdict.keep);
@@ -321,6 +329,26 @@ void Server::Impl::take_claims() {
       m_log->warn("job {}: {}", id, why);
       m_sharing.stand_by(*job, *holder);
       m_ledger.hand_over(*job, why);
+    });
+  }
+}
+
+void Server::Impl::reject_due() {
+  const auto now = Clock::now();
+  for (auto it = m_pending_rejects.begin(); it != m_pending_rejects.end();) {
+    if (now < it->second.due) {
+      ++it;
+      continue;
+    }
+    const Verdict verdict = std::move(it->second.verdict);
+    it = m_pending_rejects.erase(it);
+    guarded(*m_log, "rejecting request " + shown(verdict.id), [&] {
+      if (m_sharing.claimed_elsewhere(verdict.id)) {
+        m_log->warn("job {}: not rejected here ({}): another server bid for it, the job is theirs", shown(verdict.id),
+                    verdict.reason);
+        return;
+      }
+      m_ledger.reject(verdict.id, verdict.reason, 0, verdict.keep);
     });
   }
 }
@@ -459,6 +487,7 @@ int Server::Impl::run() {
       for (auto& verdict : m_admission.check_waiting(true)) act_on_guarded(std::move(verdict));
       if (m_config.share_work) elect();
     }
+    reject_due();
     m_bus.take_cancels([&](const msg::JobCancel& cancel) {
       guarded(*m_log, "cancel of job " + shown(msg::text(cancel.job_id)), [&] { handle_cancel(cancel); });
     });
