@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The service tier (label "service"): real winnowd and winnow processes over loopback DDS. Each
 # test has its own domain id (101…), so `ctest -j2` is safe.
-add_executable(service_probe service_probe.cpp)
+add_executable(service_probe service_probe.cpp bus_fuzz.cpp)
 target_link_libraries(service_probe PRIVATE winnow::idl hdf5::hdf5)
 winnow_target_defaults(service_probe)
 
@@ -62,6 +62,8 @@ set(_service_tests
   corrupt_journal:142
   garbage_archive:143
   shared_archive_dir:144
+  bus_fuzz:160
+  split_verdict:161
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

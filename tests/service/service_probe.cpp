@@ -17,6 +17,10 @@
 //   service_probe finals DOMAIN STOP_FILE     records every final JobStatus (done, failed, cancelled,
 //                                            rejected) with its server until STOP_FILE exists; prints
 //                                            {job id: ["state@server", …]} (the soak test)
+//   service_probe fuzz DOMAIN SAMPLES SEED   the bus fuzzer (bus_fuzz.cpp): SAMPLES seeded raw samples on
+//                                            every topic; exit 0 when every request got one final state
+#include "bus_fuzz.hpp"
+
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -594,7 +598,11 @@ int main(int argc, char** argv) {
   }
   if (args.size() == 3 && args[0] == "finals") return finals(static_cast<std::uint32_t>(std::stoul(args[1])), args[2]);
   if (args.size() == 3 && args[0] == "claims") return claims(static_cast<std::uint32_t>(std::stoul(args[1])), std::stod(args[2]));
+  if (args.size() == 4 && args[0] == "fuzz") {
+    return winnow::probe::bus_fuzz(static_cast<std::uint32_t>(std::stoul(args[1])), std::stol(args[2]),
+                                   std::stoull(args[3]));
+  }
   std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX"
-               " | claims DOMAIN SECONDS | finals DOMAIN STOP_FILE\n";
+               " | claims DOMAIN SECONDS | finals DOMAIN STOP_FILE | fuzz DOMAIN SAMPLES SEED\n";
   return 2;
 }
