@@ -138,6 +138,7 @@ struct Server::Impl {
   std::map<std::tuple<std::int64_t, std::string, std::int64_t>, int> m_namesakes;
   std::set<std::tuple<std::int64_t, std::string, std::int64_t>> m_reported;  ///< younger namesakes logged
   bool m_must_step_back = false;  ///< an older server has our id: we refuse to serve
+  bool m_serving = false;         ///< past the identity check: a namesake's sample no longer stops us
 
   void recover();
   /// After a damaged journal was moved aside: a done row for each finished archive in the folder.
@@ -250,6 +251,18 @@ void Server::Impl::handle_namesake(const ServerProcess& other) {
   if (!other.fresh && seen < 2) return;
   const ServerProcess& self = m_bus.self();
   const bool other_is_older = key < std::make_tuple(self.started_ns, self.host, self.pid);
+  if (other_is_older && m_serving) {
+    // Once active, a sample is not enough to stop: without DDS Security any participant can write
+    // a ServerInfo under our id and an early start time (the bus fuzzer did, and took the server
+    // down). A real duplicate that missed the identity check is told in the log, once.
+    if (m_reported.insert(key).second) {
+      m_log->error("a server info names this server's id '{}' on domain {} (host {}, pid {}, started before this "
+                   "one): not stopping, an active server is not taken down by a sample (forged, or a namesake "
+                   "that missed the identity check); give each server its own server_id",
+                   m_config.server_id, m_config.domain_id, other.host, other.pid);
+    }
+    return;
+  }
   if (other_is_older) {
     if (!m_must_step_back) {
       m_log->error("another server with id '{}' is on domain {} (host {}, pid {}), started before this one "
@@ -609,6 +622,7 @@ int Server::Impl::run() {
                  m_config.domain_id, exit_duplicate_id);
     return exit_duplicate_id;
   }
+  m_serving = true;
   recover();
   m_workers.start(m_config.resolved_workers());
   m_state = LifecycleState::active;
@@ -617,14 +631,13 @@ int Server::Impl::run() {
   auto next_info = Clock::now() + std::chrono::seconds(1);
   Clock::time_point drain_deadline{};
   bool interrupted = false;
-  bool stepping_back = false;
   for (;;) {
     m_bus.wait(std::chrono::milliseconds(100));
     const int signal = m_last_signal.exchange(0);
     if ((signal != 0 || m_stop_requested) && m_state == LifecycleState::active) {
       m_stop_requested = false;
       m_state = LifecycleState::draining;
-      drain_deadline = stepping_back ? Clock::now() : Clock::now() + from_seconds(m_config.drain_timeout_s);
+      drain_deadline = Clock::now() + from_seconds(m_config.drain_timeout_s);
       m_log->info("{}: draining (no new jobs; {} running get {} s to finish)",
                   signal ? strsignal(signal) : "stop requested", m_ledger.running(), m_config.drain_timeout_s);
       m_workers.request_stop();  // idle workers leave; busy ones finish their job
@@ -636,15 +649,6 @@ int Server::Impl::run() {
     // Each sample is handled on its own: whatever one of them throws is logged and dropped
     // (a request is answered with rejected), and the loop goes on (README "Service", faults).
     take_peers();
-    if (m_must_step_back && !stepping_back) {
-      // An older namesake found only now (a network partition healed, or its answer came after
-      // identity_check): this one leaves at once, its jobs stay queued in its journal.
-      stepping_back = true;
-      m_log->error("server_id '{}' is taken on domain {}: stopping (exit {})", m_config.server_id, m_config.domain_id,
-                   exit_duplicate_id);
-      if (m_state == LifecycleState::active) m_stop_requested = true;
-      drain_deadline = Clock::now();
-    }
     if (m_config.share_work) {
       take_claims();
     } else {
@@ -689,7 +693,7 @@ int Server::Impl::run() {
   publish_info();
   m_workers.join();
   m_log->info("shutdown complete");
-  return stepping_back ? exit_duplicate_id : 0;
+  return 0;
 }
 
 // ---------------------------------------------------------------------------------- Server

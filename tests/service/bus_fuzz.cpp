@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -162,9 +163,12 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   waitset.attach(ready.handle(), 1);
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  while (requests.matched_readers() < 2 || sets.matched_readers() < 2 || cancels.matched_readers() < 2) {
+  // The servers the test started ($WINNOW_FUZZ_SERVERS, default 1): every one must be matched.
+  const char* servers_env = std::getenv("WINNOW_FUZZ_SERVERS");
+  const std::size_t servers = servers_env && std::atoi(servers_env) > 0 ? static_cast<std::size_t>(std::atoi(servers_env)) : 1;
+  while (requests.matched_readers() < servers || sets.matched_readers() < servers || cancels.matched_readers() < servers) {
     if (elapsed_s() > 20) {
-      std::cerr << "fewer than two servers on domain " << domain << "\n";
+      std::cerr << "fewer than " << servers << " server(s) on domain " << domain << "\n";
       return 3;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -18,6 +18,7 @@ source "$(dirname "$0")/common.sh"
 samples=${WINNOW_FUZZ_SAMPLES:-10000}
 seed=${WINNOW_FUZZ_SEED:-1}
 nservers=${WINNOW_FUZZ_SERVERS:-1}
+export WINNOW_FUZZ_SERVERS=$nservers  # the probe waits for this many
 short_lease
 cat >"$work/winnowd.json" <<JSON
 {"max_bodies": 2000, "max_steps": 5000, "max_simulated_s": 0.5, "max_snapshots": 5,
