@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/server/journal.hpp"
 
+#include "server_support.hpp"
+
 #include <sqlite3.h>
 
 #include <chrono>
@@ -90,14 +92,7 @@ namespace {
 
 bool is_damage(int code) { return (code & 0xff) == SQLITE_CORRUPT || (code & 0xff) == SQLITE_NOTADB; }
 
-std::string utc_stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y%m%dT%H%M%SZ", &tm);
-  return buffer;
-}
+std::string utc_stamp() { return utc_now("%Y%m%dT%H%M%SZ"); }  // a file name's: no colons
 
 /// Moves the damaged journal and its -wal and -shm to `<file>.corrupt-<time>[-N]`; returns the
 /// new path of the database file. The folder is fsynced: the new journal must not reappear

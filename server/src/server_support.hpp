@@ -35,12 +35,13 @@ using Clock = std::chrono::steady_clock;
 }
 
 /// Now, as ISO 8601 UTC to the second.
-[[nodiscard]] inline std::string utc_now() {
+/// Now in UTC, ISO 8601 by default (strftime `format`, at most 31 characters).
+[[nodiscard]] inline std::string utc_now(const char* format = "%Y-%m-%dT%H:%M:%SZ") {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  std::strftime(buffer, sizeof buffer, format, &tm);
   return buffer;
 }
 

@@ -98,14 +98,6 @@ char* dds_string(const std::string& s) {
   return out;
 }
 
-// Tiny and valid (a fraction of a second of engine time each), as service_probe's burst.
-json good_document() {
-  return json::parse(R"({"preset": "small",
-    "crop": {"grain_youngs_modulus_pa": 2e6, "straw_youngs_modulus_pa": 2e6, "steel_youngs_modulus_pa": 2e6,
-             "straw_tensile_modulus_pa": 1e7, "straw_bending_modulus_pa": 5e8},
-    "settings": {"settle_s": 0.01, "agitation_s": 0.01, "agitation_ramp_periods": 0, "fill_method": "layers", "duration_s": 0.03,
-                 "straw_area_density_kg_per_m2": 0.2, "grain_area_density_kg_per_m2": 0.1}})");
-}
 
 /// Mutates the @optional members of crop properties or settings in place: each present member
 /// changed with probability p, an absent one added with probability p/4.
@@ -144,6 +136,14 @@ void mutate_members(Fuzz& fuzz, S& s, double p) {
 std::string now_id(const std::string& prefix, std::size_t i) { return prefix + std::to_string(i); }
 
 }  // namespace
+
+json good_document() {
+  return json::parse(R"({"preset": "small",
+    "crop": {"grain_youngs_modulus_pa": 2e6, "straw_youngs_modulus_pa": 2e6, "steel_youngs_modulus_pa": 2e6,
+             "straw_tensile_modulus_pa": 1e7, "straw_bending_modulus_pa": 5e8},
+    "settings": {"settle_s": 0.01, "agitation_s": 0.01, "agitation_ramp_periods": 0, "fill_method": "layers", "duration_s": 0.03,
+                 "straw_area_density_kg_per_m2": 0.2, "grain_area_density_kg_per_m2": 0.1}})");
+}
 
 int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   msg::use_loopback_unless_configured();

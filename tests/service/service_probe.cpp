@@ -136,14 +136,8 @@ int archive_json(const std::string& path) {
   return 0;
 }
 
-// Tiny and valid (a fraction of a second of engine time each).
-json good_document() {
-  return json::parse(R"({"preset": "small",
-    "crop": {"grain_youngs_modulus_pa": 2e6, "straw_youngs_modulus_pa": 2e6, "steel_youngs_modulus_pa": 2e6,
-             "straw_tensile_modulus_pa": 1e7, "straw_bending_modulus_pa": 5e8},
-    "settings": {"settle_s": 0.01, "agitation_s": 0.01, "agitation_ramp_periods": 0, "fill_method": "layers", "duration_s": 0.03,
-                 "straw_area_density_kg_per_m2": 0.2, "grain_area_density_kg_per_m2": 0.1}})");
-}
+using winnow::probe::good_document;  // bus_fuzz.cpp: one tiny valid job for every mode
+
 
 int burst(std::uint32_t domain, int count, int good) {
   winnow::msg::use_loopback_unless_configured();
