@@ -82,6 +82,8 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
   }
   experiment::ExperimentConfig resolved = base.value_or(experiment::ExperimentConfig{});
   std::vector<engine::ConfigError> problems;
+  const bool strict = !base;
+  std::vector<engine::ConfigError> found;  // with strict: the absent fields, told in one line below
   if (set) {
     experiment::CropParameters set_base = resolved.crop;
     if (!set_preset.empty()) {
@@ -92,22 +94,25 @@ Resolution resolve_request(const json& request, const std::map<std::string, json
       }
       set_base = p->crop;
     }
-    resolved.crop = config::crop_from_json(set->value("crop", json::object()), &set_base,
-                                         "crop_set[" + shown(set_id) + "].crop", problems);
+    // A set without a preset, under a job without one, gives every crop field itself.
+    resolved.crop = config::crop_from_json(set->value("crop", json::object()), strict ? nullptr : &set_base,
+                                         "crop_set[" + shown(set_id) + "].crop", found);
   }
   const experiment::CropParameters crop_base = resolved.crop;
   const experiment::ExperimentSettings settings_base = resolved.settings;
   // Without a preset every field is required (the crop set, when named, supplies the crop's), and
   // the absent ones are told in one line, not one each.
-  const bool strict = !base;
-  std::vector<engine::ConfigError> found;
   resolved.crop = config::crop_from_json(request.value("crop", json::object()), strict && !set ? nullptr : &crop_base,
                                          "crop", found);
   resolved.settings = config::settings_from_json(request.value("settings", json::object()),
                                                  strict ? nullptr : &settings_base, "settings", found);
   std::vector<std::string> missing;
+  const json request_crop = request.value("crop", json::object());
   for (auto& e : found) {
     if (e.value == "(missing)") {
+      // A crop field the set lacks may come inline with the request.
+      const std::string name = e.field.substr(e.field.rfind('.') + 1);
+      if (e.field.starts_with("crop_set[") && request_crop.is_object() && request_crop.contains(name)) continue;
       missing.push_back(e.field);
     } else {
       problems.push_back(std::move(e));

@@ -80,6 +80,16 @@ TEST(RequestMapping, WithoutAPresetEveryFieldIsRequiredAndToldInOneLine) {
   EXPECT_TRUE(r.errors.empty()) << r.errors.front();
   r = resolve_request({{"crop_set_id", "bare"}}, bare, limits);
   EXPECT_TRUE(mentions(r.errors, "nor by crop set \"bare\"")) << r.errors.front();
+  // A set without a preset that lacks a crop field, under a job without one: missing, unless the
+  // request gives it inline (the default preset's value is not taken silently).
+  json partial = full["crop"];
+  partial.erase("straw_length_m");
+  const std::map<std::string, json> thin{{"thin", {{"crop", partial}}}};
+  r = resolve_request({{"crop_set_id", "thin"}, {"settings", full["settings"]}}, thin, limits);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_TRUE(mentions(r.errors, "1 are missing (crop_set[thin].crop.straw_length_m)")) << r.errors.front();
+  r = resolve_request({{"crop_set_id", "thin"}, {"crop", {{"straw_length_m", 0.08}}}, {"settings", full["settings"]}}, thin, limits);
+  EXPECT_TRUE(r.errors.empty()) << r.errors.front();
 }
 
 TEST(RequestMapping, InvalidRequestGivesErrorsAndNoConfig) {
