@@ -10,7 +10,7 @@ winnow_target_defaults(server_mapping_tests)
 gtest_discover_tests(server_mapping_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
 # The fuzz harness of archive reading (issue 10): 300 seeded mutated archives in CI, each must
-# give a clean error or a coherent result; run it under the sanitize preset (ASan + UBSan) to
+# give a clean error or a coherent result; run it under the asan preset (ASan + UBSan) to
 # catch reads past a buffer. `archive_fuzz N SEED` for more.
 add_executable(archive_fuzz archive_fuzz.cpp)
 target_link_libraries(archive_fuzz PRIVATE winnow::archive hdf5::hdf5_cpp hdf5::hdf5)

@@ -4,7 +4,7 @@
 // curve, straw passes, two snapshots with straws), then for `count` seeded inputs mutates a copy
 // and reads it with read_archive (snapshots included) and finished_archive_problem. Each must
 // end in a clean std::exception or a result that holds together (curve columns of one length,
-// straw offsets rising within the nodes). Under the sanitize preset (ASan + UBSan) any read past
+// straw offsets rising within the nodes). Under the asan preset (ASan + UBSan) any read past
 // a buffer, overflow or bad cast aborts the run. The mutations:
 //   flip      1–16 random bytes set to random values
 //   truncate  the file cut at a random length
