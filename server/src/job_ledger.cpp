@@ -56,12 +56,13 @@ void JobLedger::accept(const std::string& id, const nlohmann::json& request,
     cancelled_early = m_early_cancels.erase(id) > 0;
   }
   if (cancelled_early) return finish(*job, JobState::cancelled, "cancelled before it was accepted");
-  job->plan = plan_note(request, *job->config);
-  const std::string& plan = job->plan;
-  enqueue(job, note.empty() ? plan : note + "; " + plan);
+  const JobPlan plan = job_plan(*job->config);
+  job->elements = plan.elements();
+  job->plan = plan_note(request, plan);
+  enqueue(job, note.empty() ? job->plan : note + "; " + job->plan);
   m_log.info("accepted job {} (priority {}, owner '{}'{}{}): {}", id, job->priority, shown(job->owner),
              round > 0 ? ", election round " + std::to_string(round) : std::string(), note.empty() ? "" : "; " + note,
-             plan);
+             job->plan);
 }
 
 namespace {
@@ -81,20 +82,15 @@ std::string duration_text(double s) {
 
 }  // namespace
 
-double JobLedger::rate() const {
-  std::lock_guard lock(m_rate_mutex);
-  return m_rated_jobs > 0 ? m_rate : default_rate;
-}
-
-std::string JobLedger::plan_note(const nlohmann::json& request, const experiment::ValidExperiment& config) const {
-  const JobPlan plan = job_plan(config);
+std::string JobLedger::plan_note(const nlohmann::json& request, const JobPlan& plan) const {
   const std::string preset = request.value("preset", std::string());
   std::uint64_t rated = 0;
+  double r = default_rate;
   {
     std::lock_guard lock(m_rate_mutex);
     rated = m_rated_jobs;
+    if (rated > 0) r = m_rate;
   }
-  const double r = rate();
   char numbers[256];
   std::snprintf(numbers, sizeof numbers, "%zu kernels and %zu straws (%zu segments), %.3g s simulated in %.3g steps of %.3g µs",
                 plan.kernels, plan.straws, plan.segments, plan.simulated_s, plan.steps, plan.dt_s * 1e6);
@@ -118,10 +114,12 @@ void JobLedger::restore(const JournalEntry& entry, const experiment::ValidExperi
   job->attempt = entry.attempt;
   job->accepted_utc = utc_now();
   if (entry.crashes >= m_config.max_attempts) return finish(*job, JobState::failed, attempts_spent(entry));
+  const JobPlan plan = job_plan(experiment_config);
+  job->elements = plan.elements();
   try {
-    job->plan = plan_note(nlohmann::json::parse(entry.request_json), experiment_config);
+    job->plan = plan_note(nlohmann::json::parse(entry.request_json), plan);
   } catch (const nlohmann::json::exception&) {
-    job->plan = plan_note(nlohmann::json::object(), experiment_config);  // the journal's request is not JSON: no preset to tell
+    job->plan = plan_note(nlohmann::json::object(), plan);  // the journal's request is not JSON: no preset to tell
   }
   enqueue(job, entry.attempt > 0 ? "resumed after a server restart; " + job->plan : job->plan);
 }
@@ -209,9 +207,9 @@ void JobLedger::finish(Job& job, JobState state, const std::string& reason, cons
 void JobLedger::publish_end(const Job& job, JobState state, const std::string& reason,
                             const archive::JobRecord* record, const std::string& archive_path) {
   if (state == JobState::done && record != nullptr) {
-    if (job.config && record->wall_s > 0.0 && record->steps > 0) {
+    if (job.elements > 0.0 && record->wall_s > 0.0 && record->steps > 0) {
       // The rate of this job, into a running mean that weighs the last ~10 jobs most.
-      const double measured = job_plan(*job.config).elements() * static_cast<double>(record->steps) / record->wall_s;
+      const double measured = job.elements * static_cast<double>(record->steps) / record->wall_s;
       std::lock_guard lock(m_rate_mutex);
       const double weight = m_rated_jobs == 0 ? 1.0 : std::max(0.1, 1.0 / static_cast<double>(m_rated_jobs + 1));
       m_rate = (1.0 - weight) * m_rate + weight * measured;

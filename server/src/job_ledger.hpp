@@ -15,6 +15,7 @@
 #include "winnow/server/job_queue.hpp"
 #include "winnow/server/job_state.hpp"
 #include "winnow/server/journal.hpp"
+#include "winnow/server/request_mapping.hpp"
 #include "winnow/server/server_config.hpp"
 
 #include <nlohmann/json.hpp>
@@ -50,6 +51,7 @@ struct Job {
   std::string config_json;
   std::string accepted_utc;
   std::string plan;  ///< JobLedger::plan_note(): the note of its queued and running statuses
+  double elements = 0.0;  ///< kernels + straw segments (JobPlan::elements): the server's rate is per element-step
   std::int32_t attempt = 0;
   std::uint32_t round = 0;  ///< the election this server won (0 = not shared)
   std::stop_source stop;
@@ -167,10 +169,9 @@ class JobLedger {
   /// What a job will simulate and how long it should take here, as told on acceptance (the
   /// queued status's note): its preset, bodies, simulated time, steps and the wall time estimated
   /// from this server's rate (element-steps per second of its finished jobs).
-  [[nodiscard]] std::string plan_note(const nlohmann::json& request, const experiment::ValidExperiment& config) const;
-  /// Element-steps per second: measured over this server's finished jobs (a running mean, the
-  /// last ones weighing most), or default_rate before the first.
-  [[nodiscard]] double rate() const;
+  /// The rate is element-steps per second, measured over this server's finished jobs (a running
+  /// mean, the last ones weighing most), or default_rate before the first.
+  [[nodiscard]] std::string plan_note(const nlohmann::json& request, const JobPlan& plan) const;
   /// The estimate before any job finished here: the straw bed with its grain on one core of this
   /// machine (README "Performance", workload (c): 4.33 M element-steps/s).
   static constexpr double default_rate = 4.0e6;
