@@ -163,17 +163,6 @@ struct Server::Impl {
   /// Listens for `identity_check` before touching the journal's jobs or the bus: false when an
   /// older server with our id is on the domain.
   bool id_is_ours();
-  /// The rejections held since claim_settle_s: each published unless another server bid for the
-  /// job meanwhile. The servers' verdicts differ only by what they have received — a crop set
-  /// that reached one of them, or another sample of the same set id — and two final states for
-  /// one request (rejected by one server, done by the other) were the bus fuzzer's finding
-  /// (issue 10). A job left to its bidder is not taken over here should the bidder die.
-  void reject_due();
-  struct PendingReject {
-    Verdict verdict;
-    Clock::time_point due;
-  };
-  std::map<std::string, PendingReject> m_pending_rejects;
 };
 
 Server::Impl::Impl(ServerConfig c)
@@ -305,7 +294,7 @@ bool Server::Impl::id_is_ours() {
 
 void Server::Impl::handle_request(const msg::JobRequest& request) {
   act_on(m_admission.check(request, [&](const std::string& id) {
-    if (m_ledger.find(id) || m_sharing.is_candidate(id) || m_pending_rejects.contains(id)) return true;
+    if (m_ledger.find(id) || m_sharing.is_candidate(id)) return true;
     if (const auto finisher = m_sharing.finished_by(id)) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
       return true;
@@ -341,13 +330,9 @@ void Server::Impl::act_on(Verdict verdict) {
     case Verdict::Kind::wait:
       return;
     case Verdict::Kind::reject:
-      if (m_config.share_work && verdict.keep) {
-        // Held for claim_settle_s, as a bid is (reject_due()): another server may find the request
-        // valid and bid for it, and then its verdict is the job's.
-        const std::string id = verdict.id;
-        m_pending_rejects.emplace(id, PendingReject{std::move(verdict), Clock::now() + from_seconds(m_config.claim_settle_s)});
-        return;
-      }
+      // Decided in the election (rejecting_load): another server may find the request valid and
+      // run it, and then its verdict is the job's.
+      if (m_config.share_work && verdict.keep) return m_sharing.offer_rejection(verdict.id, verdict.reason);
       return m_ledger.reject(verdict.id, verdict.reason, 0, verdict.keep);
     case Verdict::Kind::admit:
       if (m_config.share_work) return m_sharing.offer(verdict.id, verdict.request, *verdict.config, false);
@@ -410,6 +395,7 @@ void Server::Impl::elect() {
   for (const auto& [id, reason] : election.handed_over) m_ledger.set_row_state(id, JobState::handed_over, reason);
   for (auto& job : election.won) {
     const auto error = guarded(*m_log, "job " + shown(job.id) + " (won)", [&] {
+      if (job.rejection) return m_ledger.reject(job.id, *job.rejection, job.round);
       if (auto full = m_admission.queue_full(m_ledger.queued(), true)) {
         m_ledger.reject(job.id, *full, job.round);  // elected, so the verdict is ours to give
         return;
@@ -436,26 +422,6 @@ void Server::Impl::take_claims() {
       m_log->warn("job {}: {}", id, why);
       m_sharing.stand_by(*job, *holder);
       m_ledger.hand_over(*job, why);
-    });
-  }
-}
-
-void Server::Impl::reject_due() {
-  const auto now = Clock::now();
-  for (auto it = m_pending_rejects.begin(); it != m_pending_rejects.end();) {
-    if (now < it->second.due) {
-      ++it;
-      continue;
-    }
-    const Verdict verdict = std::move(it->second.verdict);
-    it = m_pending_rejects.erase(it);
-    guarded(*m_log, "rejecting request " + shown(verdict.id), [&] {
-      if (m_sharing.claimed_elsewhere(verdict.id)) {
-        m_log->warn("job {}: not rejected here ({}): another server bid for it, the job is theirs", shown(verdict.id),
-                    verdict.reason);
-        return;
-      }
-      m_ledger.reject(verdict.id, verdict.reason, 0, verdict.keep);
     });
   }
 }
@@ -669,9 +635,14 @@ int Server::Impl::run() {
             if (m_config.share_work) m_sharing.request_gone(id, m_ledger.retains(id));
           });
       for (auto& verdict : m_admission.check_waiting(true)) act_on_guarded(std::move(verdict));
-      if (m_config.share_work) elect();
+      if (m_config.share_work) {
+        // An election decides on the claims as they are now: taking a flood of requests can last
+        // longer than claim_settle_s, and the other servers' bids and done claims written meanwhile
+        // are what it must hear (the bus fuzzer's split verdicts, issue 10).
+        take_claims();
+        elect();
+      }
     }
-    reject_due();
     m_bus.take_cancels([&](const msg::JobCancel& cancel) {
       guarded(*m_log, "cancel of job " + shown(msg::text(cancel.job_id)), [&] { handle_cancel(cancel); });
     });

@@ -19,7 +19,7 @@ WorkSharing::WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& 
 
 std::int64_t WorkSharing::load_milli() const {
   std::int64_t bidding = 0;
-  for (const auto& [id, candidate] : m_candidates) bidding += candidate.bidding ? 1 : 0;
+  for (const auto& [id, candidate] : m_candidates) bidding += candidate.bidding && !candidate.rejection ? 1 : 0;
   const auto busy = static_cast<std::int64_t>(m_ledger.queued()) + m_ledger.running() + bidding;
   return busy * 1000 / std::max(1, m_config.resolved_workers());
 }
@@ -32,6 +32,14 @@ void WorkSharing::offer(const std::string& id, const nlohmann::json& request,
   candidate.in_journal = in_journal;
   auto& c = m_candidates[id] = std::move(candidate);
   if (m_claims.holder(id) != nullptr) return;  // elect() settles it: finished → dropped, owned → stand by
+  bid(id, c, std::max<std::uint32_t>(1, m_claims.max_round(id)));
+}
+
+void WorkSharing::offer_rejection(const std::string& id, std::string reason) {
+  Candidate candidate;
+  candidate.rejection = std::move(reason);
+  auto& c = m_candidates[id] = std::move(candidate);
+  if (m_claims.holder(id) != nullptr) return;  // elect() drops it: the holder's verdict is the job's
   bid(id, c, std::max<std::uint32_t>(1, m_claims.max_round(id)));
 }
 
@@ -55,7 +63,7 @@ void WorkSharing::own(const WonJob& job) { m_bus.write_claim(job.id, ClaimState:
 void WorkSharing::bid(const std::string& id, Candidate& c, std::uint32_t round) {
   c.bidding = true;
   c.round = round;
-  c.load = load_milli();
+  c.load = c.rejection ? rejecting_load : load_milli();
   m_bus.write_claim(id, ClaimState::bid, round, c.load);
   const auto now = Clock::now();
   // Alone on the domain (no other ServerInfo) a bid needs no settling; a new server waits for
@@ -71,6 +79,12 @@ Election WorkSharing::elect() {
   std::vector<std::string> won, dropped;
   for (auto& [id, c] : m_candidates) {
     if (const Claim* holder = m_claims.holder(id)) {
+      if (c.rejection) {
+        m_log.warn("job {}: not rejected here ({}): server {} holds it, its verdict is the job's", id, *c.rejection,
+                   holder->server_id);
+        dropped.push_back(id);
+        continue;
+      }
       if (holder->state == ClaimState::done) {
         if (c.in_journal) election.handed_over.emplace_back(id, "finished by server " + holder->server_id);
         m_log.info("job {} was finished by server {}; not running it", id, holder->server_id);
@@ -107,8 +121,8 @@ Election WorkSharing::elect() {
     }
   }
   for (const auto& id : dropped) {
-    // Finished elsewhere: our bid (or stand-by claim) is of no use to anyone. Retracted, so the
-    // claim topic holds no losing bids (issue 10, defect 8).
+    // Finished or held elsewhere: our bid (or stand-by claim) is of no use to anyone. Retracted,
+    // so the claim topic holds no losing bids (issue 10, defect 8).
     m_candidates.erase(id);
     m_bus.retract_claim(id);
   }
@@ -119,6 +133,7 @@ Election WorkSharing::elect() {
     job.id = id;
     job.request = std::move(c.request);
     job.config = std::move(c.config);
+    job.rejection = std::move(c.rejection);
     job.round = c.round;
     job.load = c.load;
     if (!c.last_owner.empty()) {

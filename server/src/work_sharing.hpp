@@ -2,8 +2,9 @@
 #pragma once
 // Work sharing (README "Several servers on one domain"): the claim book of the other servers'
 // JobClaims, the jobs this server may have to run (candidates), bidding and the election. Every
-// server that sees a valid request bids for it; after claim_settle_s the alive bids elect one
-// owner (ClaimBook's rules), which alone journals, queues, runs and publishes the job. The others
+// server that sees a request bids for it — to run it, or with rejecting_load to reject it; after
+// claim_settle_s the alive bids elect one owner (ClaimBook's rules), which alone journals, queues,
+// runs and publishes the job, or publishes its rejection. The others
 // stand by; when the owner's claim loses liveliness (its process died) or is disposed (it
 // stopped) before the job is done, they bid again in the next round and the winner takes it over.
 // elect() returns the jobs this server won; the caller accepts them (or rejects them when its
@@ -30,11 +31,13 @@
 
 namespace winnow::server {
 
-/// A job this server won: it writes the owner claim (own()) and accepts it.
+/// A job this server won: it writes the owner claim (own()) and accepts it, or, for a
+/// `rejection`, publishes that (its done claim ends the election everywhere).
 struct WonJob {
   std::string id;
   nlohmann::json request;
   std::optional<experiment::ValidExperiment> config;
+  std::optional<std::string> rejection;  ///< the reason, when this server bid to reject it
   std::uint32_t round = 0;
   std::int64_t load = 0;
   std::string note;  ///< "taken over from server X", "resumed after a server restart", or empty
@@ -54,6 +57,10 @@ class WorkSharing {
   /// journal has its row (a restart).
   void offer(const std::string& id, const nlohmann::json& request, const experiment::ValidExperiment& config,
              bool in_journal);
+  /// A request this server would reject (`reason`): bids with rejecting_load, so the job goes to
+  /// any server that can run it; won, the rejection is the job's verdict. Lost to a server that
+  /// runs it, it is dropped (not taken over should that server die: its journal resumes it).
+  void offer_rejection(const std::string& id, std::string reason);
   /// Another server holds a job we owned (`holder`): back to a bid claim, standing by for it.
   void stand_by(const Job& job, const std::string& holder);
   /// Drops a job this server bid for (it was rejected after the bid): a done claim ends the
@@ -99,6 +106,7 @@ class WorkSharing {
   struct Candidate {
     nlohmann::json request;
     std::optional<experiment::ValidExperiment> config;
+    std::optional<std::string> rejection;  ///< offer_rejection(): the reason
     bool bidding = false;  ///< our bid of `round` is on the bus and undecided
     std::uint32_t round = 0;
     std::int64_t load = 0;
@@ -107,7 +115,7 @@ class WorkSharing {
     bool in_journal = false;  ///< our journal has a row (restart, or handed over earlier)
   };
   void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
-  /// 1000 × (queued + running + bidding) / workers.
+  /// 1000 × (queued + running + bidding to run) / workers.
   [[nodiscard]] std::int64_t load_milli() const;
 
   const ServerConfig& m_config;

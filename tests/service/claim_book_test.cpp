@@ -84,5 +84,24 @@ int main() {
   }
   check(claim_hash("a", "b") != claim_hash("ab", ""), "the separator matters");
   if (failures == 0) std::puts("claim book ok");
+  {  // A bid to reject loses to every bid to run, however loaded (the busiest server's load is
+     // 1000 × max_queue / 1 worker, far below rejecting_load); of rejecting bids, one is elected,
+     // the same on both sides.
+    for (int i = 0; i < 50; ++i) {
+      const std::string job = "reject-" + std::to_string(i);
+      ClaimBook at_s1, at_s2;
+      at_s1.update(job, claim("s2", ClaimState::bid, 1, 1'000'000));
+      at_s2.update(job, claim("s1", ClaimState::bid, 1, rejecting_load));
+      check(at_s1.winner(job, claim("s1", ClaimState::bid, 1, rejecting_load)) == "s2" &&
+                at_s2.winner(job, claim("s2", ClaimState::bid, 1, 1'000'000)) == "s2",
+            "the server that can run the job wins over the one that rejects it");
+      ClaimBook both_1, both_2;
+      both_1.update(job, claim("s2", ClaimState::bid, 1, rejecting_load));
+      both_2.update(job, claim("s1", ClaimState::bid, 1, rejecting_load));
+      check(both_1.winner(job, claim("s1", ClaimState::bid, 1, rejecting_load)) ==
+                both_2.winner(job, claim("s2", ClaimState::bid, 1, rejecting_load)),
+            "of two rejecting servers, both elect the same one to publish the rejection");
+    }
+  }
   return failures == 0 ? 0 : 1;
 }

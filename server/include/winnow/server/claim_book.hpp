@@ -8,11 +8,14 @@
 //   - a job is *held* by an alive owner claim; of two alive owners the lower (round, server id)
 //     holds it (the other one stops: README, "conflicts");
 //   - with no holder, the alive bids of the highest round elect the owner: the lowest load, then the
-//     lowest claim_hash(job, server), then the lowest server id.
+//     lowest claim_hash(job, server), then the lowest server id. A server that would reject the
+//     request bids too, with rejecting_load: any server that can run the job wins over it, and
+//     of servers that all reject, one is elected to say so (one request, one final state).
 // Not thread-safe: the server's main thread owns it.
 
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <string_view>
@@ -29,6 +32,14 @@ struct Claim {
   bool alive = true;
   std::chrono::steady_clock::time_point seen{};
 };
+
+/// The load of a bid to reject the job (an unknown crop set, a limit of this server): as if the
+/// bidder were infinitely loaded, so the election prefers any server that can run it. The
+/// servers' verdicts differ only by what each has received or allows (a crop set that reached
+/// one of them, another sample of the same set id, their max_steps), and a rejection decided
+/// outside the election split one request into rejected here and done there (issue 10, found
+/// by the bus fuzzer).
+inline constexpr std::int64_t rejecting_load = std::numeric_limits<std::int64_t>::max();
 
 /// FNV-1a (64 bit, fmix64-finished) of job id, a NUL and server id: a tie-break that spreads a burst of equal bids
 /// over the servers, the same on every host and build.
