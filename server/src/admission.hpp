@@ -64,6 +64,8 @@ class Admission {
   /// Stores a crop set from the journal.
   void restore_crop_set(const std::string& id, nlohmann::json value) { m_crop_sets[id] = std::move(value); }
   [[nodiscard]] std::vector<std::string> crop_set_names() const;
+  /// The crop sets held: set id → {"preset", "description", "crop"}.
+  [[nodiscard]] const std::map<std::string, nlohmann::json>& crop_sets() const { return m_crop_sets; }
 
  private:
   struct Waiting {

@@ -315,6 +315,28 @@ void JobLedger::republish(const JournalEntry& entry, const archive::JobRecord* r
   forget(entry.job_id, finished_at);
 }
 
+std::size_t JobLedger::restore_journal() {
+  std::vector<std::shared_ptr<Job>> held;
+  {
+    std::lock_guard lock(m_mutex);
+    for (const auto& [id, job] : m_jobs) held.push_back(job);
+  }
+  std::size_t written = 0;
+  for (const auto& job : held) {
+    JournalEntry entry;
+    entry.job_id = job->id;
+    entry.state = job->state == JobState::running ? JobState::running : JobState::queued;
+    entry.priority = job->priority;
+    entry.owner = job->owner;
+    entry.request_json = job->request_json;
+    entry.config_json = job->config_json;
+    entry.reason = "written again after the journal was found damaged";
+    entry.attempt = job->attempt;
+    written += m_journal.restore(entry) ? 1 : 0;
+  }
+  return written;
+}
+
 std::shared_ptr<Job> JobLedger::find(const std::string& id) const {
   std::lock_guard lock(m_mutex);
   const auto it = m_jobs.find(id);

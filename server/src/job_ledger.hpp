@@ -157,6 +157,9 @@ class JobLedger {
   /// speaks for it, or recovery republishes it).
   void set_row_state(const std::string& id, JobState state, const std::string& reason,
                      const std::string& archive_path = {});
+  /// Writes every job held here (queued or running, with its attempts) into a journal renewed
+  /// after damage; returns how many rows were written.
+  std::size_t restore_journal();
   /// Republishes a finished row (status; result when done, from `record`) after a restart and
   /// keeps it for the rest of its retention.
   void republish(const JournalEntry& entry, const archive::JobRecord* record, Clock::time_point finished_at);

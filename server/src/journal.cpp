@@ -5,6 +5,7 @@
 
 #include <sqlite3.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <ctime>
@@ -21,11 +22,15 @@ std::int64_t now_ns() {
       .count();
 }
 
-/// A prepared statement, finalised on scope exit.
+bool is_damage(int code) { return (code & 0xff) == SQLITE_CORRUPT || (code & 0xff) == SQLITE_NOTADB; }
+
+/// A prepared statement, finalised on scope exit. An error that is damage (SQLite read a page
+/// that is not what it wrote) also sets `damaged`: the journal was harmed while in use.
 class Statement {
  public:
-  Statement(sqlite3* db, const char* sql) : m_db(db) {
+  Statement(sqlite3* db, std::atomic<bool>& damaged, const char* sql) : m_db(db), m_damaged(damaged) {
     if (sqlite3_prepare_v2(db, sql, -1, &m_statement, nullptr) != SQLITE_OK) {
+      note_damage();
       throw JournalError(std::string("journal: cannot prepare: ") + sqlite3_errmsg(db));
     }
   }
@@ -45,6 +50,7 @@ class Statement {
     const int rc = sqlite3_step(m_statement);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
+    note_damage();
     throw JournalError(std::string("journal: ") + sqlite3_errmsg(m_db));
   }
   std::string text(int column) const {
@@ -54,7 +60,11 @@ class Statement {
   std::int64_t integer(int column) const { return sqlite3_column_int64(m_statement, column); }
 
  private:
+  void note_damage() {
+    if (m_db != nullptr && is_damage(sqlite3_extended_errcode(m_db))) m_damaged = true;
+  }
   sqlite3* m_db;
+  std::atomic<bool>& m_damaged;
   sqlite3_stmt* m_statement = nullptr;
 };
 
@@ -89,8 +99,6 @@ class JournalDamaged : public JournalError {
 };
 
 namespace {
-
-bool is_damage(int code) { return (code & 0xff) == SQLITE_CORRUPT || (code & 0xff) == SQLITE_NOTADB; }
 
 std::string utc_stamp() { return utc_now("%Y%m%dT%H%M%SZ"); }  // a file name's: no colons
 
@@ -132,6 +140,15 @@ Journal::Journal(const std::filesystem::path& file) : m_file(file) {
     m_moved_aside = move_aside(m_file);
     open_checked();
   }
+}
+
+std::filesystem::path Journal::renew() {
+  std::lock_guard lock(m_mutex);
+  close();
+  m_damage = "found damaged while in use";
+  m_moved_aside = move_aside(m_file);
+  open_checked();
+  return m_moved_aside;
 }
 
 void Journal::open_checked() {
@@ -181,7 +198,7 @@ void Journal::open_checked() {
     // A journal written before the crash count: add its column (every row 0 crashes so far).
     bool has_crashes = false;
     {
-      Statement columns(m_db, "SELECT name FROM pragma_table_info('jobs')");
+      Statement columns(m_db, m_damaged_in_use, "SELECT name FROM pragma_table_info('jobs')");
       while (columns.step()) has_crashes = has_crashes || columns.text(0) == "crashes";
     }
     if (!has_crashes) exec("ALTER TABLE jobs ADD COLUMN crashes INTEGER NOT NULL DEFAULT 0");
@@ -190,6 +207,7 @@ void Journal::open_checked() {
     if (is_damage(sqlite3_extended_errcode(m_db))) throw JournalDamaged(e.what());
     throw;
   }
+  m_damaged_in_use = false;  // sound now (a damaged statement of the check above set it)
 }
 
 void Journal::close() {
@@ -211,7 +229,7 @@ void Journal::exec(const char* sql) {
 bool Journal::accept(JournalEntry& entry) {
   std::lock_guard lock(m_mutex);
   entry.accepted_unix_ns = entry.updated_unix_ns = now_ns();
-  Statement s(m_db,
+  Statement s(m_db, m_damaged_in_use,
               "INSERT OR IGNORE INTO jobs (job_id, state, priority, owner, request, config, reason, attempt, "
               "accepted_ns, updated_ns, archive_path) VALUES (?1, ?7, ?2, ?3, ?4, ?5, '', 0, ?6, ?6, '')");
   s.bind(1, entry.job_id).bind(2, entry.priority).bind(3, entry.owner).bind(4, entry.request_json);
@@ -226,7 +244,7 @@ bool Journal::accept(JournalEntry& entry) {
 void Journal::set_state(const std::string& job_id, JobState state, const std::string& reason,
                         const std::string& archive_path) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db,
+  Statement s(m_db, m_damaged_in_use,
               "UPDATE jobs SET state = ?2, reason = ?3, updated_ns = ?4, "
               "archive_path = CASE WHEN ?5 = '' THEN archive_path ELSE ?5 END WHERE job_id = ?1");
   s.bind(1, job_id).bind(2, std::string(to_string(state))).bind(3, reason).bind(4, now_ns()).bind(5, archive_path);
@@ -235,7 +253,7 @@ void Journal::set_state(const std::string& job_id, JobState state, const std::st
 
 std::int32_t Journal::start_attempt(const std::string& job_id) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db,
+  Statement s(m_db, m_damaged_in_use,
               "UPDATE jobs SET state = ?3, attempt = attempt + 1, updated_ns = ?2 WHERE job_id = ?1 "
               "RETURNING attempt");
   s.bind(1, job_id).bind(2, now_ns()).bind(3, std::string(to_string(JobState::running)));
@@ -248,7 +266,7 @@ std::int32_t Journal::start_attempt(const std::string& job_id) {
 
 std::int32_t Journal::note_crash(const std::string& job_id) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db,
+  Statement s(m_db, m_damaged_in_use,
               "UPDATE jobs SET state = ?3, crashes = crashes + 1, updated_ns = ?2 WHERE job_id = ?1 AND state = ?4 "
               "RETURNING crashes");
   s.bind(1, job_id).bind(2, now_ns()).bind(3, std::string(to_string(JobState::queued)));
@@ -262,7 +280,7 @@ std::int32_t Journal::note_crash(const std::string& job_id) {
 
 std::optional<JournalEntry> Journal::find(const std::string& job_id) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db, (std::string(select_columns) + " WHERE job_id = ?1").c_str());
+  Statement s(m_db, m_damaged_in_use, (std::string(select_columns) + " WHERE job_id = ?1").c_str());
   s.bind(1, job_id);
   if (!s.step()) return std::nullopt;
   return row(s);
@@ -270,24 +288,37 @@ std::optional<JournalEntry> Journal::find(const std::string& job_id) {
 
 bool Journal::contains(const std::string& job_id) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db, "SELECT 1 FROM jobs WHERE job_id = ?1");
+  Statement s(m_db, m_damaged_in_use, "SELECT 1 FROM jobs WHERE job_id = ?1");
   s.bind(1, job_id);
   return s.step();
 }
 
 std::vector<JournalEntry> Journal::all() {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db, (std::string(select_columns) + " ORDER BY seq").c_str());
+  Statement s(m_db, m_damaged_in_use, (std::string(select_columns) + " ORDER BY seq").c_str());
   std::vector<JournalEntry> entries;
   while (s.step()) entries.push_back(row(s));
   return entries;
+}
+
+bool Journal::restore(const JournalEntry& entry) {
+  std::lock_guard lock(m_mutex);
+  Statement s(m_db, m_damaged_in_use,
+              "INSERT OR IGNORE INTO jobs (job_id, state, priority, owner, request, config, reason, attempt, "
+              "accepted_ns, updated_ns, archive_path, crashes) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+  s.bind(1, entry.job_id).bind(2, std::string(to_string(entry.state))).bind(3, entry.priority).bind(4, entry.owner);
+  s.bind(5, entry.request_json).bind(6, entry.config_json).bind(7, entry.reason).bind(8, entry.attempt);
+  const std::int64_t now = now_ns();
+  s.bind(9, entry.accepted_unix_ns != 0 ? entry.accepted_unix_ns : now).bind(10, now).bind(11, entry.archive_path).bind(12, entry.crashes);
+  s.step();
+  return sqlite3_changes(m_db) > 0;
 }
 
 bool Journal::record_archived(const std::string& job_id, const std::string& request_json,
                               const std::string& config_json, const std::string& archive_path,
                               std::int64_t finished_unix_ns) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db,
+  Statement s(m_db, m_damaged_in_use,
               "INSERT OR IGNORE INTO jobs (job_id, state, priority, owner, request, config, reason, attempt, "
               "accepted_ns, updated_ns, archive_path) VALUES (?1, ?2, 0, '', ?3, ?4, ?5, 1, ?6, ?6, ?7)");
   s.bind(1, job_id).bind(2, std::string(to_string(JobState::done))).bind(3, request_json).bind(4, config_json);
@@ -299,14 +330,14 @@ bool Journal::record_archived(const std::string& job_id, const std::string& requ
 
 void Journal::put_crop_set(const std::string& set_id, const std::string& json) {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db, "INSERT OR REPLACE INTO crop_sets (set_id, json) VALUES (?1, ?2)");
+  Statement s(m_db, m_damaged_in_use, "INSERT OR REPLACE INTO crop_sets (set_id, json) VALUES (?1, ?2)");
   s.bind(1, set_id).bind(2, json);
   s.step();
 }
 
 std::vector<std::pair<std::string, std::string>> Journal::crop_sets() {
   std::lock_guard lock(m_mutex);
-  Statement s(m_db, "SELECT set_id, json FROM crop_sets ORDER BY set_id");
+  Statement s(m_db, m_damaged_in_use, "SELECT set_id, json FROM crop_sets ORDER BY set_id");
   std::vector<std::pair<std::string, std::string>> sets;
   while (s.step()) sets.emplace_back(s.text(0), s.text(1));
   return sets;

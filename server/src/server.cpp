@@ -143,6 +143,12 @@ struct Server::Impl {
   void recover();
   /// After a damaged journal was moved aside: a done row for each finished archive in the folder.
   void rebuild_journal();
+  /// The journal was found damaged while serving (Journal::damaged()): moved aside, and the new
+  /// one holds the archive folder's done jobs, the jobs held here and the crop sets.
+  void renew_journal();
+  /// The journal's row of a job; a journal found damaged by the lookup is renewed first
+  /// (renew_journal()), so the request is answered against the new one.
+  std::optional<JournalEntry> journal_row(const std::string& id);
   /// Whether `id` has a finished archive here; a file of its name that is not one is logged.
   bool archived(const std::string& id);
   void handle_request(const msg::JobRequest& request);
@@ -299,7 +305,8 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
       return true;
     }
-    const auto row = m_journal.find(id);
+    if (m_ledger.retains(id)) return true;  // finished here: its final status stands
+    const auto row = journal_row(id);
     const bool finished_here = archived(id);
     if (row || finished_here) {
       m_log->debug("job {} already accepted: not run again", id);
@@ -314,8 +321,19 @@ void Server::Impl::handle_request(const msg::JobRequest& request) {
   }));
 }
 
+std::optional<JournalEntry> Server::Impl::journal_row(const std::string& id) {
+  try {
+    return m_journal.find(id);
+  } catch (const JournalError& e) {
+    if (!m_journal.damaged()) throw;  // an I/O error: the request is answered with it
+    m_log->error("request {}: {}", id, e.what());
+    renew_journal();
+    return m_journal.find(id);
+  }
+}
+
 void Server::Impl::answer_failed_request(const std::string& id, const std::string& error) {
-  if (m_ledger.find(id)) return;  // accepted before it threw: its status stands
+  if (m_ledger.find(id) || m_ledger.retains(id)) return;  // accepted before it threw, or finished: its status stands
   guarded(*m_log, "rejecting request " + shown(id), [&] {
     m_sharing.withdraw(id);
     m_ledger.reject(id, "server error while admitting the request: " + error);
@@ -476,17 +494,31 @@ void Server::Impl::rebuild_journal() {
       ++rebuilt;
     }
   }
-  // Queued and running jobs of the damaged journal are not in the archive: a client still running
-  // delivers its request again (transient-local), and it is accepted afresh.
   m_log->warn("journal rebuilt: {} done job(s) from finished archives; {} .h5 file(s) that are not finished "
-              "archives left as they are; jobs that were queued or running are accepted again when their "
-              "client's request arrives", rebuilt, unreadable);
+              "archives left as they are", rebuilt, unreadable);
+}
+
+void Server::Impl::renew_journal() {
+  m_journal.renew();
+  // The jobs held first, at once: a worker's state change between the renewal and its row's
+  // return is lost (the row is written with the state it had) — microseconds, not the archive scan.
+  const std::size_t held = m_ledger.restore_journal();
+  rebuild_journal();
+  for (const auto& [id, set] : m_admission.crop_sets()) m_journal.put_crop_set(id, set.dump());
+  const std::size_t sets = m_admission.crop_sets().size();
+  m_log->warn("journal renewed while serving: {} queued or running job(s) and {} crop set(s) written again; the "
+              "failed and cancelled jobs of the retention are not in it (their statuses stand on the bus)", held, sets);
 }
 
 void Server::Impl::recover() {
   const std::size_t stale = archive::remove_stale_temporaries(m_config.archive_dir);
   if (stale > 0) m_log->warn("removed {} half-written archive file(s) left by a crash of their writer", stale);
-  if (!m_journal.moved_aside().empty()) rebuild_journal();
+  if (!m_journal.moved_aside().empty()) {
+    rebuild_journal();
+    // Queued and running jobs of the damaged journal are not in the archive: a client still
+    // running delivers its request again (transient-local), and it is accepted afresh.
+    m_log->warn("jobs that were queued or running are accepted again when their client's request arrives");
+  }
   for (const auto& [id, text] : m_journal.crop_sets()) {
     try {
       m_admission.restore_crop_set(id, json::parse(text));
@@ -614,6 +646,9 @@ int Server::Impl::run() {
     }
     // Each sample is handled on its own: whatever one of them throws is logged and dropped
     // (a request is answered with rejected), and the loop goes on (README "Service", faults).
+    if (m_journal.damaged()) {
+      guarded(*m_log, "renewing the damaged journal", [&] { renew_journal(); });
+    }
     take_peers();
     if (m_config.share_work) {
       take_claims();

@@ -2,7 +2,7 @@
 # The service tier (label "service"): real winnowd and winnow processes over loopback DDS. Each
 # test has its own domain id (101…), so `ctest -j2` is safe.
 add_executable(service_probe service_probe.cpp bus_fuzz.cpp)
-target_link_libraries(service_probe PRIVATE winnow::idl hdf5::hdf5)
+target_link_libraries(service_probe PRIVATE winnow::idl winnow::config hdf5::hdf5)
 winnow_target_defaults(service_probe)
 
 # The election rules alone (no DDS, no processes).

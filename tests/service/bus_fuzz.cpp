@@ -14,6 +14,7 @@
 // Prints a JSON summary; exit 0 when every request has exactly one final state and none ran twice.
 #include "bus_fuzz.hpp"
 
+#include "winnow/config/untrusted_text.hpp"
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
 #include "winnow/msg/idl_fields.hpp"
@@ -339,7 +340,14 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   // A moment more: a second final state (a conflict) would arrive now.
   for (int k = 0; k < 5; ++k) take(std::chrono::milliseconds(200));
 
-  long with_final = 0, conflicting = 0, ran_twice = 0;
+  long with_final = 0, conflicting = 0, ran_twice = 0, answered_twice = 0, answered_by_each = 0;
+  json answered_twice_ids = json::array();
+  // An id a server can hold a status and a claim under (non-empty, UTF-8, at most the default
+  // max_string_bytes, 256) is answered by the one server its election chose. Any other is rejected
+  // at once by every server that reads it: no claim can be keyed by it (README "Several servers").
+  const auto electable = [](const std::string& id) {
+    return !id.empty() && id.size() <= 256 && !winnow::config::utf8_problem("job_id", id);
+  };
   std::map<std::string, long> final_states;
   json missing = json::array(), conflicts = json::array();
   const auto show = [](const std::string& id) {
@@ -360,6 +368,14 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
       ++conflicting;
       if (conflicts.size() < 20) conflicts.push_back(show(id) + ": " + said);
     }
+    std::set<std::string> answerers;
+    for (const auto& s : said_by[id]) answerers.insert(s.substr(s.find(" by ") + 4));
+    if (answerers.size() > 1 && !electable(id)) {
+      ++answered_by_each;
+    } else if (answerers.size() > 1) {  // one final state, but said by two servers: two verdicts
+      ++answered_twice;
+      if (answered_twice_ids.size() < 20) answered_twice_ids.push_back(show(id) + " (" + std::to_string(id.size()) + " bytes): " + said);
+    }
     if (finishers[id].size() > 1) {
       ++ran_twice;
       if (conflicts.size() < 20) conflicts.push_back(show(id) + " finished twice: " + said);
@@ -375,6 +391,9 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
                      {"ids_with_final_status", with_final},
                      {"ids_with_two_final_states", conflicting},
                      {"ids_finished_by_two_servers", ran_twice},
+                     {"ids_answered_by_two_servers", answered_twice},
+                     {"answered_by_two", answered_twice_ids},
+                     {"unelectable_ids_answered_by_each_server", answered_by_each},
                      {"final_states", final_states},
                      {"statuses_taken", statuses_taken},
                      {"missing", missing},
@@ -383,6 +402,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
                      {"total_s", elapsed_s()}};
   std::cout << summary.dump(1, ' ', true, json::error_handler_t::replace) << "\n";
   const bool ok = with_final == static_cast<long>(request_ids.size()) && conflicting == 0 && ran_twice == 0 &&
+                  answered_twice == 0 &&
                   request_ids.size() == static_cast<std::size_t>(requests_sent);
   return ok ? 0 : 1;
 }

@@ -1,33 +1,38 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The bus fuzzer (issue 10): two servers share a domain; service_probe fuzz writes seeded raw
+# The bus fuzzer (issue 10): servers share a domain; service_probe fuzz writes seeded raw
 # samples on every topic (bus_fuzz.cpp lists the values). Asserted: both servers stay up, every
 # request gets exactly one final state (ids with a final status = request ids; none with two
 # different final states, none finished by both servers), and each server's peak RSS (VmHWM)
 # stays under a stated bound. The servers' limits keep every valid job tiny, so the run is quick:
 # max_bodies 2000 and max_steps 5000 (a job is at most 10⁷ body-steps, well under a second),
 # max_simulated_s 0.5, max_snapshots 5, a short queue (max_queue 8: a flood is answered "queue
-# is full" at once) and crop_set_wait_s 0.5. $WINNOW_FUZZ_SAMPLES (default 10000) and
+# is full" at once) and crop_set_wait_s 0.5. claim_settle_s stays at its default, 0.3 s: an
+# election assumes the other servers' bids arrive within it, and with 0.1 s two servers on 2
+# loaded cores (load 7) both rejected 18 of 5527 requests, each deciding alone 30 ms apart. $WINNOW_FUZZ_SAMPLES (default 10000) and
 # $WINNOW_FUZZ_SEED (default 1) choose the run: the nightly mode is e.g. WINNOW_FUZZ_SAMPLES=200000.
-# $WINNOW_FUZZ_SERVERS (default 1 in CI, 2 in the long mode) servers: with two, the servers'
-# verdicts on a request naming a crop set only one of them holds can still split (one rejects,
-# the other runs it) when the bidder's bid arrives after claim_settle_s — 2–3 of 5527 requests at
-# seed 1 (README "Fuzzing"; issue 10 stays open for it). One server checks every other property
-# strictly, forged claims and server infos included (it shares work and reads them all).
+# $WINNOW_FUZZ_SERVERS (default 2) servers share the work: their verdicts on one request differ
+# when a crop set reached only one of them, or their queues differ, and the election decides
+# which verdict is the job's (claim_book.hpp, rejecting_load). With 1, every other property is
+# checked the same way (forged claims and server infos included: a lone server shares work and
+# reads them all).
 source "$(dirname "$0")/common.sh"
 samples=${WINNOW_FUZZ_SAMPLES:-10000}
 seed=${WINNOW_FUZZ_SEED:-1}
-nservers=${WINNOW_FUZZ_SERVERS:-1}
+nservers=${WINNOW_FUZZ_SERVERS:-2}
 export WINNOW_FUZZ_SERVERS=$nservers  # the probe waits for this many
-short_lease
+# The default leases, not short_lease: this test needs no quick takeover, and on 2 cores loaded
+# by the flood (and ctest -j2) a 2 s lease can lapse while its server lives. A running job is
+# then taken over and finished by both (README "Several servers", conflicts): 1 of 6 runs at a
+# load of 6-8 did so.
 cat >"$work/winnowd.json" <<JSON
 {"max_bodies": 2000, "max_steps": 5000, "max_simulated_s": 0.5, "max_snapshots": 5,
- "max_queue": 8, "crop_set_wait_s": 0.5, "claim_settle_s": 0.1}
+ "max_queue": 8, "crop_set_wait_s": 0.5}
 JSON
 declare -A pid
 names=()
 for ((k = 1; k <= nservers; k++)); do
-  LOG_LEVEL=warn start_server "s$k" --workers 1 --config "$work/winnowd.json"; pid[s$k]=$server_pid; names+=("s$k")
+  LOG_LEVEL=${WINNOW_FUZZ_LOG_LEVEL:-warn} start_server "s$k" --workers 1 --config "$work/winnowd.json"; pid[s$k]=$server_pid; names+=("s$k")
 done
 client --timeout 20 list >/dev/null || fail "servers not up"
 sleep 1  # both see each other (work sharing elects one owner per job)

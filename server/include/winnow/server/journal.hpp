@@ -9,10 +9,14 @@
 // is made in its place: the server logs both paths and rebuilds what the archive folder knows
 // (README "Faults"). An error that is not damage (a full disk, EIO, no permission) throws
 // JournalError and touches nothing. Write errors later (SQLITE_FULL, SQLITE_IOERR) throw
-// JournalError from the call; the connection stays usable for the next one.
+// JournalError from the call; the connection stays usable for the next one. Damage found later,
+// while in use (SQLITE_CORRUPT, SQLITE_NOTADB: the file changed under SQLite), throws too and
+// sets damaged(): the server renews the journal (renew(): moved aside as at opening) and writes
+// again what it holds (restore()) and what the archive folder knows.
 
 #include "winnow/server/job_state.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
@@ -71,7 +75,16 @@ class Journal {
   bool record_archived(const std::string& job_id, const std::string& request_json, const std::string& config_json,
                        const std::string& archive_path, std::int64_t finished_unix_ns);
 
-  /// Where a damaged journal found at opening was moved (and what was wrong with it); empty when
+  /// Writes a row as it is (state, attempts and crashes included), unless the id is there already
+  /// (false): the jobs a server holds, into a journal renewed after damage.
+  bool restore(const JournalEntry& entry);
+  /// Whether SQLite found the journal damaged since it was opened or renewed.
+  [[nodiscard]] bool damaged() const { return m_damaged_in_use; }
+  /// Moves the journal aside (with its -wal and -shm) and opens a new, empty one in its place;
+  /// returns where the damaged one went (moved_aside()). Throws JournalError when it cannot.
+  std::filesystem::path renew();
+
+  /// Where a damaged journal found at opening (or renewed) was moved (and what was wrong with it); empty when
   /// the journal opened sound.
   [[nodiscard]] const std::filesystem::path& moved_aside() const { return m_moved_aside; }
   [[nodiscard]] const std::string& damage() const { return m_damage; }
@@ -88,6 +101,7 @@ class Journal {
   std::filesystem::path m_moved_aside;
   std::string m_damage;
   std::mutex m_mutex;
+  std::atomic<bool> m_damaged_in_use{false};
   sqlite3* m_db = nullptr;
 };
 
