@@ -2,7 +2,9 @@
 // The journal at opening (issue 10, defect 4): a damaged file (garbage, a truncated copy) is
 // moved aside whole, with its -wal, and a new journal is made in its place; a sound journal keeps
 // its rows and is not moved; an error that is not damage (no file can be made there) throws and
-// moves nothing.
+// moves nothing. Damaged while open (its files overwritten under SQLite): the statement that
+// reads it throws and sets damaged(); renew() moves it aside and opens a new one; restore()
+// writes a held job back as it was.
 #include "winnow/server/journal.hpp"
 
 #include <gtest/gtest.h>
@@ -110,6 +112,41 @@ TEST(Journal, RecordArchivedAddsADoneRowOnce) {
   EXPECT_EQ(row->state, JobState::done);
   EXPECT_EQ(row->archive_path, "/x/a.h5");
   EXPECT_EQ(row->updated_unix_ns, 123);
+  fs::remove_all(dir);
+}
+
+TEST(Journal, DamageWhileOpenIsFoundThenRenewed) {
+  const fs::path dir = fresh_dir("in-use");
+  const fs::path file = dir / "journal.sqlite";
+  fill(file, 3);
+  Journal journal(file);
+  ASSERT_EQ(journal.all().size(), 3u);
+  EXPECT_FALSE(journal.damaged());
+  std::mt19937 rng(11);
+  for (const char* suffix : {"", "-wal", "-shm"}) {  // what another process or a bad disk could do
+    const fs::path path = file.string() + suffix;
+    if (!fs::exists(path)) continue;
+    std::fstream out(path, std::ios::binary | std::ios::in | std::ios::out);
+    for (std::uintmax_t i = 0; i < fs::file_size(path); ++i) out.put(static_cast<char>(rng()));
+  }
+  EXPECT_THROW((void)journal.find("job-1"), JournalError);
+  EXPECT_TRUE(journal.damaged()) << "damage read by a statement must be noted";
+  const fs::path aside = journal.renew();
+  EXPECT_TRUE(fs::exists(aside)) << aside;
+  EXPECT_FALSE(journal.damaged());
+  EXPECT_TRUE(journal.all().empty());  // new, and usable
+  JournalEntry held;
+  held.job_id = "held";
+  held.state = JobState::running;
+  held.attempt = 2;
+  held.request_json = "{}";
+  EXPECT_TRUE(journal.restore(held));
+  EXPECT_FALSE(journal.restore(held)) << "a row that is there already is kept";
+  const auto row = journal.find("held");
+  ASSERT_TRUE(row);
+  EXPECT_EQ(row->state, JobState::running);
+  EXPECT_EQ(row->attempt, 2);
+  EXPECT_EQ(journal.start_attempt("held"), 3);
   fs::remove_all(dir);
 }
 
