@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <initializer_list>
 #include <cmath>
@@ -252,27 +253,103 @@ std::string io_error_note(int error) {
   return {};
 }
 
+// The straws of a snapshot as XDMF polylines: one polyline per straw through its nodes in order
+// (straw i: straw_nodes rows offsets[i] .. offsets[i+1] − 1). Straws of one node count (every
+// experiment's: straw_segments + 1) are a Polyline topology, a (straws × nodes) table of node
+// indices; straws that differ are a Mixed topology, per straw the cell type 2 (polyline), its node
+// count and its node indices (XDMF model and format, "Topology": Polyline needs NodesPerElement,
+// Mixed gives each cell's type and, for a polyline, its node count).
+struct StrawPolylines {
+  std::vector<std::int64_t> connectivity;
+  std::size_t straws = 0;
+  std::size_t nodes_per_straw = 0;  ///< 0: the straws differ, Mixed
+};
+
+constexpr std::int64_t xdmf_polyline_cell = 2;
+
+StrawPolylines straw_polylines(const SnapshotRecord& s) {
+  StrawPolylines out;
+  if (s.straw_offsets.size() < 2) return out;
+  out.straws = s.straw_offsets.size() - 1;
+  out.nodes_per_straw = s.straw_offsets[1] - s.straw_offsets[0];
+  for (std::size_t i = 0; i < out.straws; ++i) {
+    if (s.straw_offsets[i + 1] - s.straw_offsets[i] != out.nodes_per_straw) out.nodes_per_straw = 0;
+  }
+  for (std::size_t i = 0; i < out.straws; ++i) {
+    const std::uint64_t first = s.straw_offsets[i], last = s.straw_offsets[i + 1];
+    if (out.nodes_per_straw == 0) {
+      out.connectivity.push_back(xdmf_polyline_cell);
+      out.connectivity.push_back(static_cast<std::int64_t>(last - first));
+    }
+    for (std::uint64_t j = first; j < last; ++j) out.connectivity.push_back(static_cast<std::int64_t>(j));
+  }
+  return out;
+}
+
+/// The snapshot's `straw_polylines` dataset (int64): (straws × nodes per straw), or the Mixed list.
+void write_straw_polylines(H5::Group& group, const StrawPolylines& p) {
+  const hsize_t dims[2] = {p.straws, p.nodes_per_straw};
+  const hsize_t flat = p.connectivity.size();
+  const H5::DataSpace space = p.nodes_per_straw > 0 ? H5::DataSpace(2, dims) : H5::DataSpace(1, &flat);
+  H5::DSetCreatPropList properties;
+  const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(p.straws, 4096)), std::max<hsize_t>(1, p.nodes_per_straw)};
+  const hsize_t flat_chunk = std::max<hsize_t>(1, std::min<hsize_t>(flat, 1 << 16));
+  properties.setChunk(p.nodes_per_straw > 0 ? 2 : 1, p.nodes_per_straw > 0 ? chunk : &flat_chunk);
+  properties.setShuffle();
+  properties.setDeflate(4);
+  group.createDataSet("straw_polylines", H5::PredType::STD_I64LE, space, properties)
+      .write(p.connectivity.data(), H5::PredType::NATIVE_INT64);
+}
+
+// The shortest text that reads back as the same double (XDMF Time values are compared to time_s).
+std::string exact(double x) {
+  char text[32];
+  const auto [end, error] = std::to_chars(text, text + sizeof text, x);
+  return error == std::errc() ? std::string(text, end) : std::to_string(x);
+}
+
 // Written in the temporary folder, fsynced and renamed over any older sidecar (a sidecar only
-// points into the archive; the archive itself is never replaced).
+// points into the archive; the archive itself is never replaced). Two temporal collections, one
+// grid per snapshot each: "grain" (the spheres as points with their radius) and "straw" (the
+// straws as polylines; a snapshot without straws has no straw grid). ParaView's XDMF reader
+// shows them as two blocks with one time step per snapshot.
 void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& temporaries) {
   const fs::path file = temporaries / (record.job_id + ".xmf");
   {
     std::ofstream out(file);
     const std::string h5 = archive_path(".", record.job_id).filename().string();
+    auto base = [&](std::size_t k) { return h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k); };
+    auto floats = [](std::size_t rows, const char* columns) {
+      return "<DataItem Dimensions=\"" + std::to_string(rows) + columns +
+             "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">";
+    };
     out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
-        << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+        << "<Grid Name=\"grain\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
       const auto& s = record.snapshots[k];
-      const std::string base = h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k);
       const std::size_t n = s.sphere_positions_m.size();
-      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << s.time_s << "\"/>\n"
+      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n"
           << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-          << "  <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
-          << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
-          << "/sphere_positions</DataItem></Geometry>\n"
-          << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+          << "  <Geometry GeometryType=\"XYZ\">" << floats(n, " 3") << base(k) << "/sphere_positions</DataItem></Geometry>\n"
+          << "  <Attribute Name=\"radius\" Center=\"Node\">" << floats(n, " 1") << base(k)
           << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
+    }
+    out << "</Grid>\n<Grid Name=\"straw\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+      const auto& s = record.snapshots[k];
+      const StrawPolylines p = straw_polylines(s);
+      if (p.straws == 0) continue;
+      out << " <Grid Name=\"straw_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n";
+      if (p.nodes_per_straw > 0) {
+        out << "  <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << p.straws << "\" NodesPerElement=\""
+            << p.nodes_per_straw << "\"><DataItem Dimensions=\"" << p.straws << " " << p.nodes_per_straw;
+      } else {
+        out << "  <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << p.straws << "\"><DataItem Dimensions=\""
+            << p.connectivity.size();
+      }
+      out << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << base(k) << "/straw_polylines</DataItem></Topology>\n"
+          << "  <Geometry GeometryType=\"XYZ\">" << floats(s.straw_nodes_m.size(), " 3") << base(k)
+          << "/straw_nodes</DataItem></Geometry>\n </Grid>\n";
     }
     out << "</Grid>\n</Domain></Xdmf>\n";
     out.close();
@@ -418,6 +495,8 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
                   s.straw_nodes_m.size(), 3);
       std::vector<double> offsets(s.straw_offsets.begin(), s.straw_offsets.end());
       write_table(g, "straw_offsets", offsets.data(), offsets.size(), 1);
+      const StrawPolylines polylines = straw_polylines(s);
+      if (polylines.straws > 0) write_straw_polylines(g, polylines);  // for the XDMF sidecar
     }
     file.flush(H5F_SCOPE_GLOBAL);
     file.close();

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
 
@@ -202,6 +203,46 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
   EXPECT_EQ(read.fit.logistic.model, "logistic");
   EXPECT_TRUE(std::isnan(read.fit.logistic.a));
   EXPECT_FALSE(read.fit.logistic.converged);
+  fs::remove_all(dir);
+}
+
+// The XDMF sidecar as ParaView's XDMF reader takes it, checked by an independent reader
+// (tests/server/check_xdmf.py: xml.etree and h5py): well-formed, every dataset it names present in
+// the .h5 with the dimensions it states, the grain as points and the straw as one polyline per
+// straw, each a temporal collection over the snapshots. The experiment's straws all have
+// straw_segments + 1 nodes (a Polyline topology); a record whose straws differ (the archive
+// allows it) gets a Mixed one.
+int check_xdmf(const fs::path& xmf) {
+  const std::string command = "/usr/bin/python3 " WINNOW_SOURCE_DIR "/tests/server/check_xdmf.py '" + xmf.string() + "'";
+  return std::system(command.c_str());
+}
+
+archive::SnapshotRecord snapshot(double time_s, const std::vector<std::size_t>& nodes_per_straw) {
+  archive::SnapshotRecord s;
+  s.time_s = time_s;
+  s.box_z_m = 0.001 * time_s;
+  s.sphere_positions_m = {{0.01, 0.02, 0.03}, {0.02, 0.02, 0.03 - time_s}, {0.05, 0.01, 0.02}};
+  s.sphere_radii_m = {0.002, 0.0021, 0.0019};
+  s.straw_offsets = {0};
+  for (std::size_t straw = 0; straw < nodes_per_straw.size(); ++straw) {
+    for (std::size_t j = 0; j < nodes_per_straw[straw]; ++j) {
+      s.straw_nodes_m.push_back({0.01 * static_cast<double>(j), 0.02 * static_cast<double>(straw), 0.05 - time_s});
+    }
+    s.straw_offsets.push_back(s.straw_nodes_m.size());
+  }
+  return s;
+}
+
+TEST(Archive, XdmfShowsTheGrainAndTheStrawOverTime) {
+  const fs::path dir = fresh_dir("xdmf");
+  archive::JobRecord same = curve_record("xdmf-same");
+  same.snapshots = {snapshot(0.0, {4, 4}), snapshot(0.5, {4, 4}), snapshot(1.0, {4, 4})};
+  archive::write_archive(dir, same);
+  EXPECT_EQ(check_xdmf(dir / "xdmf-same.xmf"), 0);
+  archive::JobRecord differing = curve_record("xdmf-mixed");
+  differing.snapshots = {snapshot(0.25, {3, 2, 5}), snapshot(0.75, {}), snapshot(1.25, {3, 2, 5})};
+  archive::write_archive(dir, differing);
+  EXPECT_EQ(check_xdmf(dir / "xdmf-mixed.xmf"), 0);
   fs::remove_all(dir);
 }
 

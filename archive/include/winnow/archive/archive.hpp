@@ -19,8 +19,12 @@
 //                         (θ*); the job group adds straw_passed_count, straw_passed_end_on,
 //                         straw_passed_tilted. An archive from before has (m × 2): t, mass.
 //     snapshots/{k}/      attribute time_s, box_z_m; sphere_positions (n × 3) [m],
-//                         sphere_radii (n) [m], straw_nodes (p × 3) [m], straw_offsets (straws + 1)
-// plus `<id>.xmf`, an XDMF sidecar with one grid per snapshot (grains as points) for ParaView.
+//                         sphere_radii (n × 1) [m], straw_nodes (p × 3) [m], straw_offsets
+//                         (straws + 1), straw_polylines (int64, when there are straws: the node
+//                         indices of each straw as an XDMF topology, (straws × nodes per straw)
+//                         when all have one node count, else the Mixed list 2, count, indices…)
+// plus `<id>.xmf`, an XDMF sidecar for ParaView: two temporal collections with one grid per
+// snapshot, "grain" (the spheres as points, attribute radius) and "straw" (one polyline per straw).
 // The seal: the file starts with a 512-byte HDF5 user block (HDF5, h5py and h5dump skip it) that
 // holds "winnow-archive-seal crc32=<8 hex> size=<bytes>", the CRC-32 of everything after the
 // block, written when the file is complete. read_archive checks it before HDF5 parses a byte, so
