@@ -61,6 +61,12 @@ def read_run(path):
         if curve.ndim != 2 or curve.shape[1] != 2:
             raise ValueError(f"{path}: /job/{job_id}/curve has shape {curve.shape}, expected (n, 2)")
         fit = {k: _scalar(v) for k, v in job["fit"].attrs.items()} if "fit" in job else {}
+        # An archive written before the times carried their unit names them t80_raw, t80_fit, ...
+        for older in ("t50_fit", "t80_fit", "t90_fit", "t50_raw", "t80_raw", "t90_raw"):
+            if older in fit:
+                fit.setdefault(older + "_s", fit.pop(older))
+        if "converged" in fit:
+            fit["converged"] = bool(fit["converged"])  # an HDF5 boolean, or 0/1 in an older archive
         seed = _scalar(job.attrs["seed"]) if "seed" in job.attrs else None
     return {"path": str(path), "job_id": job_id, "t_s": curve[:, 0], "S": curve[:, 1], "fit": fit, "seed": seed}
 
@@ -100,7 +106,7 @@ def plot_curves(runs, out, title):
             t = np.linspace(0.0, float(run["t_s"][-1]), 200)
             ax.plot(t, weibull(fit["a"], fit["b"], t), "-", lw=1.2, color=colour)
             entry["fit_drawn"] = True
-        t80 = fit.get("t80_raw")
+        t80 = fit.get("t80_raw_s")
         if _finite(t80):
             ax.plot([t80], [0.8], "x", color=colour, ms=7)
             entry["t80_raw_s"] = t80

@@ -52,6 +52,24 @@ void put(H5::H5Object& object, const char* name, std::uint64_t value) {
       .write(H5::PredType::NATIVE_UINT64, &value);
 }
 
+// A boolean as h5py writes and reads one (numpy.bool_): an HDF5 enum over int8 with members
+// FALSE = 0 and TRUE = 1. h5py, pandas and h5dump (H5T_ENUM { FALSE 0; TRUE 1; }) show true/false;
+// archives before it hold 0/1 as uint64, which get_bool reads too.
+const H5::EnumType& bool_type() {
+  static const H5::EnumType type = [] {
+    H5::EnumType t(H5::PredType::NATIVE_INT8);
+    std::int8_t no = 0, yes = 1;  // EnumType::insert takes void*
+    t.insert("FALSE", &no);
+    t.insert("TRUE", &yes);
+    return t;
+  }();
+  return type;
+}
+void put(H5::H5Object& object, const char* name, bool value) {
+  const std::int8_t stored = value ? 1 : 0;
+  object.createAttribute(name, bool_type(), H5::DataSpace(H5S_SCALAR)).write(bool_type(), &stored);
+}
+
 // An attribute read into one value must hold one value of that class: HDF5 would write every
 // element of an array attribute through the one pointer (past the value: a mutated or foreign
 // file must never get that far).
@@ -67,7 +85,7 @@ H5::Attribute one_value(const H5::H5Object& object, const char* name, H5T_class_
   if (found != expected && !number) {
     throw std::runtime_error("attribute " + object.getObjName() + "/" + name + ": of HDF5 type class " +
                              std::to_string(static_cast<int>(found)) + ", expected " +
-                             (expected == H5T_STRING ? "a string" : "a number"));
+                             (expected == H5T_STRING ? "a string" : expected == H5T_ENUM ? "a boolean" : "a number"));
   }
   return attribute;
 }
@@ -90,6 +108,29 @@ std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
   std::uint64_t value = 0;
   one_value(object, name, H5T_INTEGER).read(H5::PredType::NATIVE_UINT64, &value);
   return value;
+}
+// The enum of bool_type(), or a number (0 = false) from an archive written before it. An enum of
+// other member names does not convert: HDF5 throws, and the reader names the archive.
+bool get_bool(const H5::H5Object& object, const char* name) {
+  if (!object.attrExists(name)) return false;
+  H5::Attribute attribute = one_value(object, name, H5T_ENUM);
+  if (attribute.getTypeClass() != H5T_ENUM) return get_u64(object, name) != 0;
+  std::int8_t value = 0;
+  attribute.read(bool_type(), &value);
+  return value != 0;
+}
+
+// Attributes renamed to carry their unit: an archive written before has the older name.
+constexpr std::pair<const char*, const char*> older_attribute_names[] = {
+    {"t50_fit_s", "t50_fit"}, {"t80_fit_s", "t80_fit"}, {"t90_fit_s", "t90_fit"},
+    {"t50_raw_s", "t50_raw"}, {"t80_raw_s", "t80_raw"}, {"t90_raw_s", "t90_raw"},
+};
+double get_seconds(const H5::H5Object& object, const char* name) {
+  if (object.attrExists(name)) return get_double(object, name);
+  for (const auto& [current, older] : older_attribute_names) {
+    if (std::strcmp(current, name) == 0) return get_double(object, older);
+  }
+  return std::nan("");
 }
 
 // The job group's attributes of the settling and the bed, by name: writing and reading walk this.
@@ -114,21 +155,15 @@ void visit_fit(Fit& fit, Visitor&& visit) {
   visit("b_stderr", fit.b_stderr);
   visit("r2", fit.r2);
   visit("rmse", fit.rmse);
-  visit("t50_fit", fit.t50_fit_s);
-  visit("t80_fit", fit.t80_fit_s);
-  visit("t90_fit", fit.t90_fit_s);
+  visit("t50_fit_s", fit.t50_fit_s);
+  visit("t80_fit_s", fit.t80_fit_s);
+  visit("t90_fit_s", fit.t90_fit_s);
   visit("converged", fit.converged);
   visit("message", fit.message);
 }
 
 void put_fit(H5::H5Object& group, const ModelFitRecord& fit) {
-  visit_fit(fit, [&](const char* name, const auto& value) {
-    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, bool>) {
-      put(group, name, std::uint64_t{value ? 1u : 0u});
-    } else {
-      put(group, name, value);
-    }
-  });
+  visit_fit(fit, [&](const char* name, const auto& value) { put(group, name, value); });
 }
 
 // Absent attributes read as NaN, "" and false.
@@ -136,8 +171,8 @@ ModelFitRecord get_fit(const H5::H5Object& group) {
   ModelFitRecord fit;
   visit_fit(fit, [&](const char* name, auto& value) {
     using T = std::remove_cvref_t<decltype(value)>;
-    if constexpr (std::is_same_v<T, bool>) value = get_u64(group, name) != 0;
-    else if constexpr (std::is_same_v<T, double>) value = get_double(group, name);
+    if constexpr (std::is_same_v<T, bool>) value = get_bool(group, name);
+    else if constexpr (std::is_same_v<T, double>) value = get_seconds(group, name);
     else value = get_string(group, name);
   });
   return fit;
@@ -165,6 +200,9 @@ constexpr const char* straw_pass_columns[] = {"t", "mass", "x", "y", "z", "axis_
                                               "tilt", "max_bend", "end_on"};
 constexpr const char* straw_pass_units[] = {"s", "kg", "m", "m", "m", "1", "1", "1", "rad", "rad", "1"};
 constexpr hsize_t straw_pass_width = std::size(straw_pass_columns);
+// The curve's columns, named as the CSV header of `winnow export` (t_s,S).
+constexpr const char* curve_columns[] = {"t_s", "S"};
+constexpr const char* curve_units[] = {"s", "1"};
 static_assert(std::size(straw_pass_units) == straw_pass_width);
 
 /// A chunked, shuffled, deflated float64 table (rows × columns) with an unlimited first dimension.
@@ -470,16 +508,19 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
     put(job, "straw_mass_kg", record.straw_mass_kg);
     put(job, "grain_count", record.grain_count);
     put(job, "straw_count", record.straw_count);
-    put(job, "reached_stop_fraction", std::uint64_t{record.reached_stop_fraction ? 1u : 0u});
-    put(job, "settle_capped", std::uint64_t{record.settle_capped ? 1u : 0u});
+    put(job, "reached_stop_fraction", record.reached_stop_fraction);
+    put(job, "settle_capped", record.settle_capped);
     for (const auto& [name, member] : bed_attributes) put(job, name, record.*member);
     write_pairs(job, "curve", record.t_s, record.fraction);
+    H5::DataSet curve = job.openDataSet("curve");
+    put(curve, "columns", std::vector<const char*>(std::begin(curve_columns), std::end(curve_columns)));
+    put(curve, "units", std::vector<const char*>(std::begin(curve_units), std::end(curve_units)));
     write_straw_passes(job, record);
     H5::Group fit = job.createGroup("fit");
     put_fit(fit, record.fit);
-    put(fit, "t50_raw", record.fit.t50_raw_s);
-    put(fit, "t80_raw", record.fit.t80_raw_s);
-    put(fit, "t90_raw", record.fit.t90_raw_s);
+    put(fit, "t50_raw_s", record.fit.t50_raw_s);
+    put(fit, "t80_raw_s", record.fit.t80_raw_s);
+    put(fit, "t90_raw_s", record.fit.t90_raw_s);
     H5::Group logistic = fit.createGroup("logistic");
     put_fit(logistic, record.fit.logistic);
     H5::Group snapshots = job.createGroup("snapshots");
@@ -554,8 +595,8 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.straw_mass_kg = get_double(job, "straw_mass_kg");
     record.grain_count = get_u64(job, "grain_count");
     record.straw_count = get_u64(job, "straw_count");
-    record.reached_stop_fraction = get_u64(job, "reached_stop_fraction") != 0;
-    record.settle_capped = get_u64(job, "settle_capped") != 0;
+    record.reached_stop_fraction = get_bool(job, "reached_stop_fraction");
+    record.settle_capped = get_bool(job, "settle_capped");
     for (const auto& [name, member] : bed_attributes) record.*member = get_double(job, name);
     hsize_t rows = 0, columns = 0;
     auto curve = read_table(job, "curve", {2}, rows, columns);
@@ -582,9 +623,9 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.straw_end_on_max_tilt_rad = get_double(job.openDataSet("straw_passed"), "end_on_max_tilt_rad");
     H5::Group fit = job.openGroup("fit");
     static_cast<ModelFitRecord&>(record.fit) = get_fit(fit);
-    record.fit.t50_raw_s = get_double(fit, "t50_raw");
-    record.fit.t80_raw_s = get_double(fit, "t80_raw");
-    record.fit.t90_raw_s = get_double(fit, "t90_raw");
+    record.fit.t50_raw_s = get_seconds(fit, "t50_raw_s");
+    record.fit.t80_raw_s = get_seconds(fit, "t80_raw_s");
+    record.fit.t90_raw_s = get_seconds(fit, "t90_raw_s");
     record.fit.logistic = fit.nameExists("logistic") ? get_fit(fit.openGroup("logistic")) : not_archived("logistic");
     if (with_snapshots && job.nameExists("snapshots")) {
       H5::Group snapshots = job.openGroup("snapshots");

@@ -193,8 +193,8 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
     H5::H5File h5(file.string(), H5F_ACC_RDWR);
     H5::Group fit = h5.openGroup("/job/older/fit");
     fit.unlink("logistic");
-    fit.removeAttr("t50_raw");
-    fit.removeAttr("t90_raw");
+    fit.removeAttr("t50_raw_s");
+    fit.removeAttr("t90_raw_s");
   }
   archive::seal_archive(file);  // the change is the test's: sealed again
   const archive::JobRecord read = archive::read_archive(file);
@@ -203,6 +203,113 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
   EXPECT_EQ(read.fit.logistic.model, "logistic");
   EXPECT_TRUE(std::isnan(read.fit.logistic.a));
   EXPECT_FALSE(read.fit.logistic.converged);
+  fs::remove_all(dir);
+}
+
+std::vector<std::string> string_list(const H5::H5Object& object, const char* name) {
+  H5::Attribute a = object.openAttribute(name);
+  hsize_t n = 0;
+  a.getSpace().getSimpleExtentDims(&n);
+  std::vector<char*> raw(n);
+  a.read(a.getStrType(), raw.data());
+  std::vector<std::string> out(raw.begin(), raw.end());
+  H5::DataSet::vlenReclaim(raw.data(), a.getStrType(), a.getSpace());
+  return out;
+}
+
+// What h5py or pandas sees: the curve names its columns and units (the CSV header t_s,S), a time
+// attribute carries its unit in its name, a boolean is an HDF5 enum FALSE = 0, TRUE = 1 (h5py's
+// numpy.bool_). The reader reads both these and the names and 0/1 integers of older archives.
+TEST(Archive, AttributesNameTheirUnitsAndBooleansAreBooleans) {
+  const fs::path dir = fresh_dir("attributes");
+  archive::JobRecord written = curve_record("attributes");
+  written.reached_stop_fraction = true;
+  written.settle_capped = false;
+  ASSERT_TRUE(written.fit.converged);
+  const fs::path file = archive::write_archive(dir, written);
+  {
+    H5::H5File h5(file.string(), H5F_ACC_RDONLY);
+    H5::Group job = h5.openGroup("/job/attributes");
+    H5::DataSet curve = job.openDataSet("curve");
+    EXPECT_EQ(string_list(curve, "columns"), (std::vector<std::string>{"t_s", "S"}));
+    EXPECT_EQ(string_list(curve, "units"), (std::vector<std::string>{"s", "1"}));
+    H5::Group fit = h5.openGroup("/job/attributes/fit");
+    for (H5::Group* g : {&fit}) {
+      for (const char* name : {"t50_fit_s", "t80_fit_s", "t90_fit_s", "t50_raw_s", "t80_raw_s", "t90_raw_s"}) {
+        EXPECT_TRUE(g->attrExists(name)) << name;
+      }
+      for (const char* name : {"t50_fit", "t80_fit", "t90_fit", "t50_raw", "t80_raw", "t90_raw"}) {
+        EXPECT_FALSE(g->attrExists(name)) << name << ": a time without its unit";
+      }
+    }
+    H5::Group logistic = fit.openGroup("logistic");
+    EXPECT_TRUE(logistic.attrExists("t80_fit_s"));
+    EXPECT_FALSE(logistic.attrExists("t80_fit"));
+    auto expect_boolean = [](const H5::H5Object& object, const char* name, bool value) {
+      H5::Attribute a = object.openAttribute(name);
+      ASSERT_EQ(a.getTypeClass(), H5T_ENUM) << name;
+      H5::EnumType type = a.getEnumType();
+      EXPECT_EQ(type.getNmembers(), 2) << name;
+      std::int8_t stored = -1;
+      type.getMemberValue(0, &stored);
+      EXPECT_EQ(type.nameOf(&stored, 16), "FALSE") << name;
+      EXPECT_EQ(stored, 0) << name;
+      type.getMemberValue(1, &stored);
+      EXPECT_EQ(type.nameOf(&stored, 16), "TRUE") << name;
+      EXPECT_EQ(stored, 1) << name;
+      EXPECT_EQ(type.getSuper().getSize(), 1u) << name << ": int8, as h5py writes numpy.bool_";
+      a.read(type, &stored);
+      EXPECT_EQ(stored, value ? 1 : 0) << name;
+    };
+    expect_boolean(fit, "converged", true);
+    expect_boolean(job, "reached_stop_fraction", true);
+    expect_boolean(job, "settle_capped", false);
+  }
+  const archive::JobRecord read = archive::read_archive(file);
+  EXPECT_TRUE(read.fit.converged);
+  EXPECT_TRUE(read.reached_stop_fraction);
+  EXPECT_FALSE(read.settle_capped);
+  EXPECT_EQ(read.fit.t80_fit_s, written.fit.t80_fit_s);
+  EXPECT_EQ(read.fit.t80_raw_s, written.fit.t80_raw_s);
+  EXPECT_EQ(read.fit.logistic.t80_fit_s, written.fit.logistic.t80_fit_s);
+  {  // an archive written before: times without their unit, booleans as uint64 0/1, a bare curve
+    H5::H5File h5(file.string(), H5F_ACC_RDWR);
+    H5::Group job = h5.openGroup("/job/attributes");
+    H5::Group fit = job.openGroup("fit");
+    auto rename_time = [](H5::Group& g, const char* current, const char* older) {
+      double value = 0.0;
+      g.openAttribute(current).read(H5::PredType::NATIVE_DOUBLE, &value);
+      g.removeAttr(current);
+      g.createAttribute(older, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_DOUBLE, &value);
+    };
+    auto as_integer = [](H5::Group& g, const char* name, std::uint64_t value) {
+      g.removeAttr(name);
+      g.createAttribute(name, H5::PredType::NATIVE_UINT64, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_UINT64, &value);
+    };
+    H5::Group logistic = fit.openGroup("logistic");
+    for (H5::Group* g : {&fit, &logistic}) {
+      for (const char* t : {"t50_fit", "t80_fit", "t90_fit"}) rename_time(*g, (std::string(t) + "_s").c_str(), t);
+      as_integer(*g, "converged", 1);
+    }
+    for (const char* t : {"t50_raw", "t80_raw", "t90_raw"}) rename_time(fit, (std::string(t) + "_s").c_str(), t);
+    as_integer(job, "reached_stop_fraction", 1);
+    as_integer(job, "settle_capped", 0);
+    H5::DataSet curve = job.openDataSet("curve");
+    curve.removeAttr("columns");
+    curve.removeAttr("units");
+  }
+  archive::seal_archive(file);  // the change is the test's: sealed again
+  const archive::JobRecord older = archive::read_archive(file);
+  EXPECT_TRUE(older.fit.converged);
+  EXPECT_TRUE(older.fit.logistic.converged);
+  EXPECT_TRUE(older.reached_stop_fraction);
+  EXPECT_FALSE(older.settle_capped);
+  EXPECT_EQ(older.fit.t50_fit_s, written.fit.t50_fit_s);
+  EXPECT_EQ(older.fit.t80_fit_s, written.fit.t80_fit_s);
+  EXPECT_EQ(older.fit.t90_raw_s, written.fit.t90_raw_s);
+  EXPECT_EQ(older.fit.t80_raw_s, written.fit.t80_raw_s);
+  EXPECT_EQ(older.fit.logistic.t80_fit_s, written.fit.logistic.t80_fit_s);
+  EXPECT_EQ(older.t_s, written.t_s);
   fs::remove_all(dir);
 }
 

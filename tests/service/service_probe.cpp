@@ -96,12 +96,12 @@ int archive_json(const std::string& path) {
                 {"b", number_or_null(double_attribute(group, "b"))},
                 {"r2", number_or_null(double_attribute(group, "r2"))},
                 {"rmse", number_or_null(double_attribute(group, "rmse"))},
-                {"t80_fit_s", number_or_null(double_attribute(group, "t80_fit"))}};
+                {"t80_fit_s", number_or_null(double_attribute(group, "t80_fit_s"))}};
   };
   json fit_json = model_fit(fit);
-  fit_json["t50_raw_s"] = number_or_null(double_attribute(fit, "t50_raw"));
-  fit_json["t80_raw_s"] = number_or_null(double_attribute(fit, "t80_raw"));
-  fit_json["t90_raw_s"] = number_or_null(double_attribute(fit, "t90_raw"));
+  fit_json["t50_raw_s"] = number_or_null(double_attribute(fit, "t50_raw_s"));
+  fit_json["t80_raw_s"] = number_or_null(double_attribute(fit, "t80_raw_s"));
+  fit_json["t90_raw_s"] = number_or_null(double_attribute(fit, "t90_raw_s"));
   if (H5Lexists(fit, "logistic", H5P_DEFAULT) > 0) {
     const hid_t logistic = H5Gopen(fit, "logistic", H5P_DEFAULT);
     fit_json["logistic"] = model_fit(logistic);

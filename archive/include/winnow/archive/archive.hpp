@@ -6,10 +6,11 @@
 //                         the settling (settle_s, settle_capped, settle_kinetic_energy_per_body_j)
 //                         and the bed at release (bed_height_m, bed_solid_fraction,
 //                         bed_kinetic_energy_j, bed_mean_abs_cos_vertical, bed_box_z_m)
-//     curve               (n × 2) float64: t [s], S [-]     chunked, shuffle + deflate
+//     curve               (n × 2) float64: t [s], S [-]     chunked, shuffle + deflate;
+//                         attributes columns ["t_s", "S"], units ["s", "1"]
 //     fit                 group, attributes: model, a, b, a_stderr, b_stderr, r2, rmse,
-//                         t50_fit, t80_fit, t90_fit, converged, message (the Weibull fit), and
-//                         t50_raw, t80_raw, t90_raw (NaN = not defined)
+//                         t50_fit_s, t80_fit_s, t90_fit_s, converged, message (the Weibull
+//                         fit), and t50_raw_s, t80_raw_s, t90_raw_s (NaN = not defined)
 //       logistic          group, the same attributes of the logistic fit (no t*_raw)
 //     straw_passed        (m × 11) float64, one row per straw through the grating, as it left
 //                         (box frame, bar tops at z = 0): t [s], mass [kg], x, y, z [m] (centre
@@ -23,6 +24,9 @@
 //                         (straws + 1), straw_polylines (int64, when there are straws: the node
 //                         indices of each straw as an XDMF topology, (straws × nodes per straw)
 //                         when all have one node count, else the Mixed list 2, count, indices…)
+// Booleans (converged, reached_stop_fraction, settle_capped) are HDF5 enums FALSE = 0, TRUE = 1
+// over int8 (h5py's numpy.bool_). An archive written before has t50_fit … t90_raw without the
+// _s, booleans as uint64 0/1 and a curve without attributes: read_archive reads both.
 // plus `<id>.xmf`, an XDMF sidecar for ParaView: two temporal collections with one grid per
 // snapshot, "grain" (the spheres as points, attribute radius) and "straw" (one polyline per straw).
 // The seal: the file starts with a 512-byte HDF5 user block (HDF5, h5py and h5dump skip it) that
