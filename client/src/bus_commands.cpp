@@ -490,20 +490,6 @@ class LineReader {
 
 constexpr std::size_t max_line_bytes = 1 << 20;  // a job document is a few kB; 1 MiB is far beyond any
 
-json eval_line(const json& outcome, std::size_t line) {
-  if (outcome.contains("error")) {
-    json out{{"line", line}, {"error", outcome["error"]}};
-    if (outcome.contains("job_id")) out["job_id"] = outcome["job_id"];
-    return out;
-  }
-  const json& f = outcome["fit"];
-  return json{{"line", line},          {"job_id", outcome["job_id"]}, {"state", outcome["state"]},
-              {"a", f["a"]},           {"b", f["b"]},                 {"r2", f["r2"]},
-              {"rmse", f["rmse"]},     {"t80_fit_s", f["t80_fit_s"]}, {"t80_raw_s", f["t80_raw_s"]},
-              {"converged", f["converged"]}, {"message", f["message"]},
-              {"curve", outcome["curve"]}, {"archive_path", outcome["archive_path"]}};
-}
-
 /// One input line as a job document, or the reason it is not one.
 std::variant<json, std::string> eval_document(const std::string& line, const std::string& preset,
                                               const json& base_settings) {
@@ -530,6 +516,20 @@ std::variant<json, std::string> eval_document(const std::string& line, const std
 }
 
 }  // namespace
+
+json eval_line(const json& outcome, std::size_t line) {
+  if (outcome.contains("error")) {
+    json out{{"line", line}, {"error", outcome["error"]}};
+    if (outcome.contains("job_id")) out["job_id"] = outcome["job_id"];
+    return out;
+  }
+  const json& f = outcome["fit"];
+  return json{{"line", line},          {"job_id", outcome["job_id"]}, {"state", outcome["state"]},
+              {"a", f["a"]},           {"b", f["b"]},                 {"r2", f["r2"]},
+              {"rmse", f["rmse"]},     {"t80_fit_s", f["t80_fit_s"]}, {"t80_raw_s", f["t80_raw_s"]},
+              {"converged", f["converged"]}, {"message", f["message"]},
+              {"curve", outcome["curve"]}, {"archive_path", outcome["archive_path"]}};
+}
 
 int eval(const Options& options, const std::string& preset, const std::string& settings_file, int parallel) {
   json base_settings = json::object();

@@ -43,6 +43,9 @@ int result(const Options& options, const std::string& job_id, bool json, bool wi
 /// JSON lines of crop sets (or job documents) on stdin → one JSON line each on stdout, in input
 /// order. All lines are submitted at once; `parallel` is reserved.
 int eval(const Options& options, const std::string& preset, const std::string& settings_file, int parallel);
+/// One output line of `eval`: the job's outcome (msg::to_json of its result, or {"error", "job_id"}) as
+/// {"line", "job_id", "state", "fit", "curve", "archive_path"}, or {"line", "error"[, "job_id"]}.
+[[nodiscard]] nlohmann::json eval_line(const nlohmann::json& outcome, std::size_t line);
 
 /// Builds a request document from a job file and flags; problems go to `errors`.
 [[nodiscard]] nlohmann::json request_document(const SubmitArgs& args, std::vector<std::string>& errors);
