@@ -108,8 +108,9 @@ def main():
         crop = {name: float(math.exp(v)) for name, v in zip(args.fit, x)}
         r = evaluate(crop)
         rmse = rmse_of(r, crop, t_meas, s_meas)
-        history.append((rmse, crop, r.get("t80_raw_s")))
-        print(json.dumps({"eval": len(history), "rmse": rmse, "t80_raw_s": r.get("t80_raw_s"), "crop": crop}))
+        t80 = (r.get("fit") or {}).get("t80_raw_s")  # the fit object (README "The fit object")
+        history.append((rmse, crop, t80))
+        print(json.dumps({"eval": len(history), "rmse": rmse, "t80_raw_s": t80, "crop": crop}))
         return rmse
 
     try:

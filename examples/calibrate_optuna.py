@@ -70,10 +70,11 @@ def main():
             for trial, crop in zip(batch, crops):
                 r = evaluate.receive()
                 rmse = rmse_of(r, crop, t_meas, s_meas)
-                trial.set_user_attr("t80_raw_s", r.get("t80_raw_s"))
+                t80 = (r.get("fit") or {}).get("t80_raw_s")
+                trial.set_user_attr("t80_raw_s", t80)
                 study.tell(trial, rmse)
                 done += 1
-                print(json.dumps({"eval": done, "rmse": rmse, "t80_raw_s": r.get("t80_raw_s"), "crop": crop}), flush=True)
+                print(json.dumps({"eval": done, "rmse": rmse, "t80_raw_s": t80, "crop": crop}), flush=True)
     finally:
         evaluate.close()
     best = study.best_trial

@@ -20,7 +20,7 @@ winnow_generate_idl_fields(${CMAKE_CURRENT_SOURCE_DIR}/winnow.idl
 add_library(winnow_idl STATIC src/topics.cpp src/json_mapping.cpp)
 add_library(winnow::idl ALIAS winnow_idl)
 target_link_libraries(winnow_idl PUBLIC winnow::dds nlohmann_json::nlohmann_json
-                                 PRIVATE winnow_idl_generated)
+                                 PRIVATE winnow_idl_generated winnow::analysis)
 # Consumers need the generated header but must not recompile the generated .c.
 target_include_directories(winnow_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 winnow_target_defaults(winnow_idl)

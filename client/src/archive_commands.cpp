@@ -6,6 +6,7 @@
 #include "status_board.hpp"
 #include "text_format.hpp"
 #include "winnow/analysis/comparison.hpp"
+#include "winnow/analysis/fit_json.hpp"
 #include "winnow/archive/archive.hpp"
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace winnow::client {
@@ -21,6 +23,41 @@ namespace winnow::client {
 using nlohmann::json;
 
 // -------------------------------------------------------------------------------- export
+
+namespace {
+
+std::optional<double> defined(double x) { return std::isfinite(x) ? std::optional<double>(x) : std::nullopt; }
+
+analysis::CurveFit curve_fit(const archive::ModelFitRecord& fit, analysis::CurveModel model) {
+  analysis::CurveFit f;
+  f.model = model;
+  f.a = fit.a;
+  f.b = fit.b;
+  f.a_stderr = fit.a_stderr;
+  f.b_stderr = fit.b_stderr;
+  f.r2 = fit.r2;
+  f.rmse = fit.rmse;
+  f.t50_fit_s = defined(fit.t50_fit_s);
+  f.t80_fit_s = defined(fit.t80_fit_s);
+  f.t90_fit_s = defined(fit.t90_fit_s);
+  f.converged = fit.converged;
+  f.message = fit.message;
+  return f;
+}
+
+// The archived summary (NaN = not defined; an archive before the logistic fit reads it NaN with
+// "not in this archive"), for the one fit object of every output.
+analysis::CurveSummary curve_summary(const archive::FitRecord& fit) {
+  analysis::CurveSummary summary;
+  summary.t50_raw_s = defined(fit.t50_raw_s);
+  summary.t80_raw_s = defined(fit.t80_raw_s);
+  summary.t90_raw_s = defined(fit.t90_raw_s);
+  summary.weibull = curve_fit(fit, analysis::CurveModel::weibull);
+  summary.logistic = curve_fit(fit.logistic, analysis::CurveModel::logistic);
+  return summary;
+}
+
+}  // namespace
 
 int export_curve(const Options& options, const std::string& id, const std::string& format, const std::string& archive_file,
                  const std::string& output) {
@@ -36,8 +73,7 @@ int export_curve(const Options& options, const std::string& id, const std::strin
       const auto record = archive::read_archive(path);
       out = {{"job_id", record.job_id},
              {"source", path.string()},
-             {"fit", {{"model", record.fit.model}, {"a", record.fit.a}, {"b", record.fit.b}, {"r2", record.fit.r2},
-                      {"rmse", record.fit.rmse}, {"t80_fit_s", record.fit.t80_fit_s}, {"t80_raw_s", record.fit.t80_raw_s}}},
+             {"fit", analysis::fit_json(curve_summary(record.fit))},
              {"crop", json::parse(record.crop_json)},
              {"settings", json::parse(record.settings_json)},
              {"curve", {{"t_s", record.t_s}, {"S", record.fraction}}}};

@@ -523,12 +523,8 @@ json eval_line(const json& outcome, std::size_t line) {
     if (outcome.contains("job_id")) out["job_id"] = outcome["job_id"];
     return out;
   }
-  const json& f = outcome["fit"];
-  return json{{"line", line},          {"job_id", outcome["job_id"]}, {"state", outcome["state"]},
-              {"a", f["a"]},           {"b", f["b"]},                 {"r2", f["r2"]},
-              {"rmse", f["rmse"]},     {"t80_fit_s", f["t80_fit_s"]}, {"t80_raw_s", f["t80_raw_s"]},
-              {"converged", f["converged"]}, {"message", f["message"]},
-              {"curve", outcome["curve"]}, {"archive_path", outcome["archive_path"]}};
+  return json{{"line", line},       {"job_id", outcome["job_id"]}, {"state", outcome["state"]},
+              {"fit", outcome["fit"]}, {"curve", outcome["curve"]},   {"archive_path", outcome["archive_path"]}};
 }
 
 int eval(const Options& options, const std::string& preset, const std::string& settings_file, int parallel) {

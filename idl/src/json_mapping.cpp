@@ -3,9 +3,12 @@
 
 #include "winnow/msg/idl_fields.hpp"  // generated from winnow.idl
 
+#include "winnow/analysis/fit_json.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <type_traits>
 
 namespace winnow::msg {
@@ -137,23 +140,43 @@ std::vector<std::string> field_names() {
   return names;
 }
 
-json optional_number(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
+std::optional<double> defined(double x) { return std::isfinite(x) ? std::optional<double>(x) : std::nullopt; }
+
+// One model's fit as the server summarised it (NaN = not defined, as the archive keeps it).
+analysis::CurveFit curve_fit(const CurveFitResult& fit, analysis::CurveModel model) {
+  analysis::CurveFit f;
+  f.model = model;
+  f.a = fit.a;
+  f.b = fit.b;
+  f.a_stderr = fit.a_stderr;
+  f.b_stderr = fit.b_stderr;
+  f.r2 = fit.r2;
+  f.rmse = fit.rmse;
+  f.t50_fit_s = defined(fit.t50_fit_s);
+  f.t80_fit_s = defined(fit.t80_fit_s);
+  f.t90_fit_s = defined(fit.t90_fit_s);
+  f.converged = fit.converged;
+  f.message = std::string(text(fit.message));
+  return f;
 }
 
-// One model's fit: the keys of winnow-run's "weibull" and "logistic" objects.
-json model_fit_json(const CurveFitResult& fit) {
-  return json{{"a", fit.a},
-              {"b", fit.b},
-              {"a_stderr", fit.a_stderr},
-              {"b_stderr", fit.b_stderr},
-              {"r2", fit.r2},
-              {"rmse", fit.rmse},
-              {"t50_fit_s", optional_number(fit.t50_fit_s)},
-              {"t80_fit_s", optional_number(fit.t80_fit_s)},
-              {"t90_fit_s", optional_number(fit.t90_fit_s)},
-              {"converged", fit.converged},
-              {"message", std::string(text(fit.message))}};
+// The result's curve summary, for the one fit object (analysis::fit_json). A server before the
+// logistic fit was sent (model "") reports none: it is written as a fit that is not there.
+analysis::CurveSummary curve_summary(const JobResult& result) {
+  analysis::CurveSummary summary;
+  summary.t50_raw_s = defined(result.fit.t50_raw_s);
+  summary.t80_raw_s = defined(result.fit.t80_raw_s);
+  summary.t90_raw_s = defined(result.fit.t90_raw_s);
+  summary.weibull = curve_fit(result.fit, analysis::CurveModel::weibull);
+  if (!text(result.logistic_fit.model).empty()) {
+    summary.logistic = curve_fit(result.logistic_fit, analysis::CurveModel::logistic);
+  } else {
+    analysis::CurveFit none;
+    none.a = none.b = none.a_stderr = none.b_stderr = none.r2 = none.rmse = std::nan("");
+    none.message = "not reported by this server";
+    summary.logistic = none;
+  }
+  return summary;
 }
 
 std::vector<double> to_vector(const dds_sequence_double& s) {
@@ -221,17 +244,7 @@ void from_json(const json& document, JobRequest& request, std::vector<FieldProbl
 }
 
 json to_json(const JobResult& result, bool with_curve) {
-  json fit = model_fit_json(result.fit);
-  fit["model"] = std::string(text(result.fit.model));
-  fit["t80_raw_s"] = optional_number(result.fit.t80_raw_s);
-  if (!text(result.logistic_fit.model).empty()) {
-    // A server that reports the whole curve summary, laid out as winnow-run writes it: the raw
-    // crossing times and one object per model, beside the Weibull fields above.
-    fit["t50_raw_s"] = optional_number(result.fit.t50_raw_s);
-    fit["t90_raw_s"] = optional_number(result.fit.t90_raw_s);
-    fit["weibull"] = model_fit_json(result.fit);
-    fit["logistic"] = model_fit_json(result.logistic_fit);
-  }
+  json fit = analysis::fit_json(curve_summary(result));
   json out{{"job_id", std::string(text(result.job_id))},
            {"state", std::string(to_string(result.state))},
            {"reason", std::string(text(result.reason))},

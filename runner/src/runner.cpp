@@ -2,6 +2,7 @@
 #include "winnow/runner/runner.hpp"
 
 #include "winnow/analysis/curve_summary.hpp"
+#include "winnow/analysis/fit_json.hpp"
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/config/field_reference.hpp"
 #include "winnow/engine/straw.hpp"
@@ -51,30 +52,15 @@ class ConsoleProgress final : public experiment::ExperimentObserver {
   std::chrono::steady_clock::time_point m_last{};
 };
 
-json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
-
-// The curve summary (analysis::summarize_curve, as winnowd reports it): raw crossing times, and
-// each model's fit when the curve can be fitted.
+// The curve summary (analysis::summarize_curve, as winnowd reports it) as the fit object of every
+// output (analysis/fit_json.hpp).
 json fit_json(const experiment::ExperimentResult& result) {
   std::vector<double> t, s;
   for (const auto& p : result.curve) {
     t.push_back(p.t_s);
     s.push_back(p.fraction);
   }
-  const analysis::CurveSummary summary = analysis::summarize_curve(t, s);
-  json out = json::object();
-  out["t50_raw_s"] = optional_number(summary.t50_raw_s);
-  out["t80_raw_s"] = optional_number(summary.t80_raw_s);
-  out["t90_raw_s"] = optional_number(summary.t90_raw_s);
-  for (const auto& [name, fit] : {std::pair{"weibull", &summary.weibull}, std::pair{"logistic", &summary.logistic}}) {
-    if (!*fit) continue;
-    const analysis::CurveFit& f = **fit;
-    out[name] = {{"a", f.a}, {"b", f.b}, {"a_stderr", f.a_stderr}, {"b_stderr", f.b_stderr},
-                 {"r2", f.r2}, {"rmse", f.rmse}, {"t50_fit_s", optional_number(f.t50_fit_s)},
-                 {"t80_fit_s", optional_number(f.t80_fit_s)}, {"t90_fit_s", optional_number(f.t90_fit_s)},
-                 {"converged", f.converged}, {"message", f.message}};
-  }
-  return out;
+  return analysis::fit_json(analysis::summarize_curve(t, s));
 }
 
 // The virtual three-point bending test of the crop set's straw (calibration, DESIGN §2.1).
@@ -369,12 +355,11 @@ int run(const std::vector<std::string>& args) {
     const json fit = fit_json(result);
     std::cerr << "winnow-run: " << result.grain_count << " kernels, " << result.straw_count << " straws, "
               << result.steps << " steps in " << wall_s << " s";
-    if (fit.contains("weibull") && fit["weibull"]["converged"] == true) {
-      std::cerr << "; Weibull a = " << fit["weibull"]["a"] << ", b = " << fit["weibull"]["b"]
-                << ", R² = " << fit["weibull"]["r2"] << ", t_0.8 = " << fit["weibull"]["t80_fit_s"]
-                << " s (raw " << fit["t80_raw_s"] << ")";
-    } else if (fit.contains("weibull")) {
-      std::cerr << "; Weibull fit not converged: " << fit["weibull"]["message"].get<std::string>();
+    if (fit["converged"] == true) {
+      std::cerr << "; Weibull a = " << fit["a"] << ", b = " << fit["b"] << ", R² = " << fit["r2"]
+                << ", t_0.8 = " << fit["t80_fit_s"] << " s (raw " << fit["t80_raw_s"] << ")";
+    } else {
+      std::cerr << "; Weibull fit not converged: " << fit["message"].get<std::string>();
     }
     const auto& passage = result.straw_passage;
     std::cerr << "; " << passage.passed << " straws through the grating (" << passage.end_on << " end-on, "

@@ -30,7 +30,7 @@ good = lambda jid: json.dumps(dict(doc, job_id=jid)).encode()
 # Ask, read, ask again: three rounds, each answered while stdin stays open.
 for k in range(1, 4):
     out = ask(p, good(f"stream-{k}"))
-    assert out["line"] == k and out["state"] == "done" and "converged" in out and "message" in out, out
+    assert out["line"] == k and out["state"] == "done" and "converged" in out["fit"] and "message" in out["fit"], out
 hostile = [b'{"straw_length_m": 0.06, "owner": "\xe9"}',   # invalid UTF-8
            b'{"straw_length_m": 1e999}',                 # beyond double
            b'[1, 2, 3]', b'"a string"', b'null', b'42', b'',

@@ -45,9 +45,8 @@ assert [l["S"] for l in lines if l["type"] == "sample"] == bus["curve"]["S"], "t
 for k in ("a", "b", "r2", "rmse", "t80_fit_s"):
     assert bus["fit"][k] == run["weibull"][k], ("weibull", k, bus["fit"][k], run["weibull"][k])
 assert bus["fit"]["t80_raw_s"] == run["t80_raw_s"]
-if "logistic" in bus["fit"]:  # a server that publishes the whole summary: all of winnow-run's
-    for k, v in run.items():
-        assert bus["fit"][k] == v, (k, bus["fit"][k], v)
+# One fit object (README "The fit object"): the bus's is winnow-run's, key for key, number for number.
+assert bus["fit"] == run, (bus["fit"], run)
 result = [l for l in lines if l["type"] == "result"][0]
 for k in ("straw_passed_count", "straw_passed_end_on", "straw_passed_tilted", "straw_end_on_max_tilt_rad"):
     assert bus[k] == result[k], (k, bus[k], result[k])
@@ -60,5 +59,11 @@ client list | grep -q "server s1" || fail "list shows no server"
 client export "$id" --format csv -o "$work/bus.csv"
 client export "$id" --format csv --archive "$work/s1" -o "$work/h5.csv"
 cmp -s "$work/bus.csv" "$work/h5.csv" || fail "export from bus and archive differ"
+client export "$id" --format json --archive "$work/s1" -o "$work/h5.json"
+python3 - "$work/result.json" "$work/h5.json" <<'PY' || fail "export --archive writes another fit object than the bus result"
+import json, sys
+bus, h5 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert h5["fit"] == bus["fit"], (h5["fit"], bus["fit"])
+PY
 h5dump -H "$archive" >/dev/null || fail "h5dump cannot read the archive"
 note "roundtrip ok: $id"

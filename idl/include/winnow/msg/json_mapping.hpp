@@ -40,7 +40,8 @@ void from_json(const nlohmann::json& object, ExperimentSettings& settings, const
 /// A job file: an experiment file plus the optional "job_id", "crop_set_id", "priority", "owner".
 void from_json(const nlohmann::json& document, JobRequest& request, std::vector<FieldProblem>& problems);
 
-/// The fit and curve of a result as JSON (the client's `result --json`, `eval` lines).
+/// The fit and curve of a result as JSON (the client's `result --json`, `eval` lines); "fit" is the
+/// fit object of every output (analysis/fit_json.hpp).
 [[nodiscard]] nlohmann::json to_json(const JobResult& result, bool with_curve);
 [[nodiscard]] nlohmann::json to_json(const JobStatus& status);
 
