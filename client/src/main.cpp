@@ -50,25 +50,25 @@ int main(int argc, char** argv) {
   JobFilter filter;
   std::string since;
   const std::vector<std::string> states{"queued", "running", "done", "failed", "cancelled", "rejected"};
-  auto add_filters = [&](CLI::App* cmd, bool with_owner) {
+  auto add_filters = [&](CLI::App* cmd) {
     cmd->add_option("--state", filter.state, "only jobs in this state")->check(CLI::IsMember(states));
-    if (with_owner) cmd->add_option("--owner", filter.owner, "only jobs of this owner");
+    cmd->add_option("--owner", filter.owner, "only jobs of this owner (submit --owner, default $USER)");
     cmd->add_option("--since", since, "only jobs updated (history: finished) since: an age (30s, 10min, 2h, 3d) or a UTC time (2026-12-15T09:00:00Z)");
   };
   auto* status_cmd = app.add_subcommand("status", "state of jobs (all known when no id is given)");
   status_cmd->add_option("job_ids", status_ids, "job ids");
   status_cmd->add_flag("--json", json, "one JSON object per line");
-  add_filters(status_cmd, false);
+  add_filters(status_cmd);
 
   auto* list_cmd = app.add_subcommand("list", "servers and every job they report");
   list_cmd->add_flag("--json", json, "one JSON object per line");
-  add_filters(list_cmd, false);
+  add_filters(list_cmd);
 
   std::string history_archive = "winnow-archive";
   auto* history_cmd = app.add_subcommand("history", "finished jobs read from an archive folder, beyond the servers' retention (like sacct)");
   history_cmd->add_option("--archive", history_archive, "the servers' archive folder");
   history_cmd->add_flag("--json", json, "one JSON object per line");
-  add_filters(history_cmd, true);
+  add_filters(history_cmd);
 
   std::string job_id, reason, format = "csv", archive, output, preset, settings_file, design;
   auto* watch_cmd = app.add_subcommand("watch", "live curve S(t) and progress until the job ends");

@@ -284,7 +284,8 @@ json to_json(const JobStatus& status) {
               {"steps", status.steps},
               {"server_id", std::string(text(status.server_id))},
               {"attempt", status.attempt},
-              {"updated_unix_ns", status.updated_unix_ns}};
+              {"updated_unix_ns", status.updated_unix_ns},
+              {"owner", std::string(text(status.owner))}};
 }
 
 }  // namespace winnow::msg

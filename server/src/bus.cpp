@@ -156,7 +156,7 @@ std::vector<ClaimNews> Bus::take_claims() {
   return news;
 }
 
-void Bus::publish_status(const std::string& id, JobState state, const std::string& reason,
+void Bus::publish_status(const std::string& id, const std::string& owner, JobState state, const std::string& reason,
                          const ProgressReport* report, std::int32_t attempt) {
   const auto bus_state = on_the_bus(state);
   if (!bus_state) return;
@@ -175,6 +175,7 @@ void Bus::publish_status(const std::string& id, JobState state, const std::strin
   s.server_id = mutable_text(m_config.server_id);
   s.attempt = attempt;
   s.updated_unix_ns = unix_ns();
+  s.owner = mutable_text(owner);
   write_or_warn(m_log, m_status_writer, s, "status of", id);
 }
 

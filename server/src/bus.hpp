@@ -118,7 +118,8 @@ class Bus {
 
   // --- what the server says
   /// JobStatus; `report` null = none (progress 1 for done, else 0). handed_over is never published.
-  void publish_status(const std::string& id, JobState state, const std::string& reason,
+  /// `owner` is the request's (status and list filter on it); a rejection has none to trust.
+  void publish_status(const std::string& id, const std::string& owner, JobState state, const std::string& reason,
                       const ProgressReport* report = nullptr, std::int32_t attempt = 0);
   /// SeparationSample: curve points numbered from first_index.
   void publish_points(const std::string& id, std::uint32_t first_index, std::span<const double> t,

@@ -135,14 +135,14 @@ void JobLedger::enqueue(const std::shared_ptr<Job>& job, const std::string& note
     std::lock_guard lock(m_mutex);
     m_jobs[job->id] = job;
   }
-  m_bus.publish_status(job->id, JobState::queued, note, nullptr, job->attempt);
+  m_bus.publish_status(job->id, job->owner, JobState::queued, note, nullptr, job->attempt);
   m_queue.push(job->priority, job->sequence, job);
 }
 
 void JobLedger::reject(const std::string& id, const std::string& reason, std::uint32_t won_round, bool keep) {
   if (won_round > 0) m_bus.write_claim(id, ClaimState::done, won_round, 0);
   m_log.warn("rejected job '{}': {}", shown(id), shown(reason, 500));
-  m_bus.publish_status(id, JobState::rejected, reason);
+  m_bus.publish_status(id, "", JobState::rejected, reason);  // its owner may be why
   if (!keep) return m_bus.unregister_status(id);  // delivered to the readers there are, then let go
   forget(id);
 }
@@ -160,7 +160,7 @@ void JobLedger::start(Job& job) {
   job.state = JobState::running;
   ProgressReport first;
   first.phase = "filling";
-  m_bus.publish_status(job.id, JobState::running, job.plan, &first, job.attempt);
+  m_bus.publish_status(job.id, job.owner, JobState::running, job.plan, &first, job.attempt);
 }
 
 StopReason JobLedger::end_stopped(Job& job) {
@@ -224,7 +224,7 @@ void JobLedger::publish_end(const Job& job, JobState state, const std::string& r
     last.steps = record->steps;
     last.wall_s = record->wall_s;
     last.eta_s = 0.0;
-    m_bus.publish_status(job.id, state, reason, &last, job.attempt);
+    m_bus.publish_status(job.id, job.owner, state, reason, &last, job.attempt);
     ++m_done;
     return;
   }
@@ -233,7 +233,7 @@ void JobLedger::publish_end(const Job& job, JobState state, const std::string& r
     empty.fit = fit_record({}, {});
     m_bus.publish_result(job.id, state, reason, empty, "");
   }
-  m_bus.publish_status(job.id, state, reason, nullptr, job.attempt);
+  m_bus.publish_status(job.id, job.owner, state, reason, nullptr, job.attempt);
 }
 
 void JobLedger::requeue(Job& job, const std::string& reason) {
@@ -243,7 +243,7 @@ void JobLedger::requeue(Job& job, const std::string& reason) {
   }
   job.state = JobState::queued;
   set_row_state(job.id, JobState::queued, reason);
-  m_bus.publish_status(job.id, JobState::queued, reason, nullptr, job.attempt);
+  m_bus.publish_status(job.id, job.owner, JobState::queued, reason, nullptr, job.attempt);
   forget(job.id);
 }
 
@@ -266,7 +266,7 @@ bool JobLedger::cancel(const std::string& id, const std::string& reason) {
 void JobLedger::cancel_row(const JournalEntry& entry, const std::string& reason) {
   set_row_state(entry.job_id, JobState::cancelled, reason);
   if (m_config.share_work) m_bus.write_claim(entry.job_id, ClaimState::done, 0, 0);
-  m_bus.publish_status(entry.job_id, JobState::cancelled, reason, nullptr, entry.attempt);
+  m_bus.publish_status(entry.job_id, entry.owner, JobState::cancelled, reason, nullptr, entry.attempt);
   m_log.info("cancelled job {} (queued in the journal, not held here)", entry.job_id);
   forget(entry.job_id);
 }
@@ -311,7 +311,7 @@ void JobLedger::republish(const JournalEntry& entry, const archive::JobRecord* r
   ProgressReport last;
   last.phase = "done";
   last.progress = entry.state == JobState::done ? 1.0 : 0.0;
-  m_bus.publish_status(entry.job_id, entry.state, entry.reason, &last, entry.attempt);
+  m_bus.publish_status(entry.job_id, entry.owner, entry.state, entry.reason, &last, entry.attempt);
   forget(entry.job_id, finished_at);
 }
 

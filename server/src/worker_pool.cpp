@@ -25,7 +25,7 @@ class BusSink final : public JobSink {
   BusSink(Bus& bus, const Job& job) : m_bus(bus), m_job(job) {}
   void on_progress(const ProgressReport& report) override {
     if (m_job.stop_reason() == StopReason::handover) return;  // another server speaks for it now
-    m_bus.publish_status(m_job.id, JobState::running, m_job.plan, &report, m_job.attempt);
+    m_bus.publish_status(m_job.id, m_job.owner, JobState::running, m_job.plan, &report, m_job.attempt);
   }
   void on_points(std::uint32_t first_index, std::span<const double> t, std::span<const double> s) override {
     if (m_job.stop_reason() == StopReason::handover) return;
@@ -117,7 +117,7 @@ std::optional<std::string> WorkerPool::archive(Job& job, const archive::JobRecor
     ProgressReport report;
     report.phase = "archiving";
     report.progress = 1.0;
-    m_bus.publish_status(job.id, JobState::running, why, &report, job.attempt);
+    m_bus.publish_status(job.id, job.owner, JobState::running, why, &report, job.attempt);
     const auto until = Clock::now() + delay;
     const std::stop_token stop = job.stop.get_token();
     while (Clock::now() < until && !stop.stop_requested()) std::this_thread::sleep_for(50ms);

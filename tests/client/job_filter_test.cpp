@@ -3,7 +3,11 @@
 // epoch seconds of known dates), and a job shown only when it matches every filter.
 #include "job_filter.hpp"
 
+#include "winnow/msg/json_mapping.hpp"
+
 #include <gtest/gtest.h>
+
+#include <string>
 
 namespace winnow::client {
 namespace {
@@ -50,13 +54,39 @@ TEST(JobFilter, AJobIsShownWhenItMatchesEveryFilter) {
   EXPECT_FALSE(f.matches("failed", "ann", 10));
   EXPECT_FALSE(f.matches("done", "bob", 10));
   EXPECT_FALSE(f.matches("done", "ann", 9));
-  // A status as the bus gives it (msg::to_json): no owner field there, so an owner filter is history's.
   JobFilter by_state;
   by_state.state = "running";
   by_state.since_ns = 100;
   EXPECT_TRUE(by_state.matches_status({{"state", "running"}, {"updated_unix_ns", 150}}));
   EXPECT_FALSE(by_state.matches_status({{"state", "running"}, {"updated_unix_ns", 50}}));
   EXPECT_FALSE(by_state.matches_status({{"state", "queued"}, {"updated_unix_ns", 150}}));
+}
+
+// status and list filter the JobStatus the servers publish (msg::to_json): it carries the owner of
+// the request, so --owner selects there as it does in history.
+TEST(JobFilter, OwnerSelectsTheStatusesOfTheBus) {
+  std::string id = "job-1", owner = "ann", empty;
+  msg::JobStatus status{};
+  status.job_id = id.data();
+  status.state = winnow_msg_JOB_RUNNING;
+  status.reason = status.phase = status.server_id = empty.data();
+  status.owner = owner.data();
+  status.updated_unix_ns = 150;
+  const nlohmann::json s = msg::to_json(status);
+  EXPECT_EQ(s.value("owner", ""), "ann") << s.dump();
+  JobFilter by_owner;
+  by_owner.owner = "ann";
+  EXPECT_TRUE(by_owner.matches_status(s));
+  by_owner.state = "running";
+  by_owner.since_ns = 100;
+  EXPECT_TRUE(by_owner.matches_status(s));
+  by_owner.owner = "bob";
+  EXPECT_FALSE(by_owner.matches_status(s));
+  // A rejected request's status has no owner (it may be why): an owner filter leaves it out.
+  status.owner = empty.data();
+  by_owner.owner = "ann";
+  by_owner.state.clear();
+  EXPECT_FALSE(by_owner.matches_status(msg::to_json(status)));
 }
 
 }  // namespace

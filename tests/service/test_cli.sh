@@ -1,20 +1,26 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The CLI conventions of issue 12 against a real server: global options after the subcommand,
-# cancel of several ids, status/list filters (--state, --since), watch --json (a JSON line per
+# cancel of several ids, status/list filters (--state, --owner, --since), watch --json (a JSON line per
 # update, then the result; ros2's --feedback), history from the archive folder (sacct) with
 # --owner and --since, and the exit codes.
 source "$(dirname "$0")/common.sh"
 start_server s1 --workers 1
 long=(--file "$tiny" --set settings.duration_s=30)
 # Global options after the subcommand.
-a=$("$WINNOW" submit "${long[@]}" --domain "$domain" --timeout 20 2>/dev/null) || fail "submit with --domain after it"
-b=$(client submit "${long[@]}" 2>/dev/null) || fail "submit b"
+a=$("$WINNOW" submit "${long[@]}" --owner ann --domain "$domain" --timeout 20 2>/dev/null) || fail "submit with --domain after it"
+b=$(client submit "${long[@]}" --owner bob 2>/dev/null) || fail "submit b"
 wait_state "$a" running 30
 # Filters: one running, one queued.
 [[ $(client status --state running --json | jq -r .job_id) == "$a" ]] || fail "status --state running"
 [[ $(client status --state queued --json | jq -r .job_id) == "$b" ]] || fail "status --state queued"
 [[ $(client list --state done --json | grep -c job_id || true) == 0 ]] || fail "list --state done is not empty"
+# --owner: the owner each status carries (the request's), in status and list, alone and with --state.
+[[ $(client status --owner ann --json | jq -r .job_id) == "$a" ]] || fail "status --owner ann: $(client status --owner ann --json)"
+[[ $(client status --owner bob --json | jq -r .owner) == bob ]] || fail "status --owner bob"
+[[ $(client list --owner bob --json | jq -r 'select(.job_id) | .job_id') == "$b" ]] || fail "list --owner bob"
+[[ $(client status --owner carol --json | grep -c job_id || true) == 0 ]] || fail "status --owner carol is not empty"
+[[ $(client list --owner ann --state queued --json | grep -c job_id || true) == 0 ]] || fail "list --owner ann --state queued"
 [[ $(client status --since 1h --json | grep -c job_id) == 2 ]] || fail "status --since 1h"
 [[ $(client status --since 2000-01-01 --json | grep -c job_id) == 2 ]] || fail "status --since a date"
 [[ $(client status --since 2099-01-01 --json | grep -c job_id || true) == 0 ]] || fail "status --since the future"
