@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <initializer_list>
 #include <cmath>
@@ -51,6 +52,24 @@ void put(H5::H5Object& object, const char* name, std::uint64_t value) {
       .write(H5::PredType::NATIVE_UINT64, &value);
 }
 
+// A boolean as h5py writes and reads one (numpy.bool_): an HDF5 enum over int8 with members
+// FALSE = 0 and TRUE = 1. h5py, pandas and h5dump (H5T_ENUM { FALSE 0; TRUE 1; }) show true/false;
+// archives before it hold 0/1 as uint64, which get_bool reads too.
+const H5::EnumType& bool_type() {
+  static const H5::EnumType type = [] {
+    H5::EnumType t(H5::PredType::NATIVE_INT8);
+    std::int8_t no = 0, yes = 1;  // EnumType::insert takes void*
+    t.insert("FALSE", &no);
+    t.insert("TRUE", &yes);
+    return t;
+  }();
+  return type;
+}
+void put(H5::H5Object& object, const char* name, bool value) {
+  const std::int8_t stored = value ? 1 : 0;
+  object.createAttribute(name, bool_type(), H5::DataSpace(H5S_SCALAR)).write(bool_type(), &stored);
+}
+
 // An attribute read into one value must hold one value of that class: HDF5 would write every
 // element of an array attribute through the one pointer (past the value: a mutated or foreign
 // file must never get that far).
@@ -66,7 +85,7 @@ H5::Attribute one_value(const H5::H5Object& object, const char* name, H5T_class_
   if (found != expected && !number) {
     throw std::runtime_error("attribute " + object.getObjName() + "/" + name + ": of HDF5 type class " +
                              std::to_string(static_cast<int>(found)) + ", expected " +
-                             (expected == H5T_STRING ? "a string" : "a number"));
+                             (expected == H5T_STRING ? "a string" : expected == H5T_ENUM ? "a boolean" : "a number"));
   }
   return attribute;
 }
@@ -89,6 +108,29 @@ std::uint64_t get_u64(const H5::H5Object& object, const char* name) {
   std::uint64_t value = 0;
   one_value(object, name, H5T_INTEGER).read(H5::PredType::NATIVE_UINT64, &value);
   return value;
+}
+// The enum of bool_type(), or a number (0 = false) from an archive written before it. An enum of
+// other member names does not convert: HDF5 throws, and the reader names the archive.
+bool get_bool(const H5::H5Object& object, const char* name) {
+  if (!object.attrExists(name)) return false;
+  H5::Attribute attribute = one_value(object, name, H5T_ENUM);
+  if (attribute.getTypeClass() != H5T_ENUM) return get_u64(object, name) != 0;
+  std::int8_t value = 0;
+  attribute.read(bool_type(), &value);
+  return value != 0;
+}
+
+// Attributes renamed to carry their unit: an archive written before has the older name.
+constexpr std::pair<const char*, const char*> older_attribute_names[] = {
+    {"t50_fit_s", "t50_fit"}, {"t80_fit_s", "t80_fit"}, {"t90_fit_s", "t90_fit"},
+    {"t50_raw_s", "t50_raw"}, {"t80_raw_s", "t80_raw"}, {"t90_raw_s", "t90_raw"},
+};
+double get_seconds(const H5::H5Object& object, const char* name) {
+  if (object.attrExists(name)) return get_double(object, name);
+  for (const auto& [current, older] : older_attribute_names) {
+    if (std::strcmp(current, name) == 0) return get_double(object, older);
+  }
+  return std::nan("");
 }
 
 // The job group's attributes of the settling and the bed, by name: writing and reading walk this.
@@ -113,21 +155,15 @@ void visit_fit(Fit& fit, Visitor&& visit) {
   visit("b_stderr", fit.b_stderr);
   visit("r2", fit.r2);
   visit("rmse", fit.rmse);
-  visit("t50_fit", fit.t50_fit_s);
-  visit("t80_fit", fit.t80_fit_s);
-  visit("t90_fit", fit.t90_fit_s);
+  visit("t50_fit_s", fit.t50_fit_s);
+  visit("t80_fit_s", fit.t80_fit_s);
+  visit("t90_fit_s", fit.t90_fit_s);
   visit("converged", fit.converged);
   visit("message", fit.message);
 }
 
 void put_fit(H5::H5Object& group, const ModelFitRecord& fit) {
-  visit_fit(fit, [&](const char* name, const auto& value) {
-    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, bool>) {
-      put(group, name, std::uint64_t{value ? 1u : 0u});
-    } else {
-      put(group, name, value);
-    }
-  });
+  visit_fit(fit, [&](const char* name, const auto& value) { put(group, name, value); });
 }
 
 // Absent attributes read as NaN, "" and false.
@@ -135,8 +171,8 @@ ModelFitRecord get_fit(const H5::H5Object& group) {
   ModelFitRecord fit;
   visit_fit(fit, [&](const char* name, auto& value) {
     using T = std::remove_cvref_t<decltype(value)>;
-    if constexpr (std::is_same_v<T, bool>) value = get_u64(group, name) != 0;
-    else if constexpr (std::is_same_v<T, double>) value = get_double(group, name);
+    if constexpr (std::is_same_v<T, bool>) value = get_bool(group, name);
+    else if constexpr (std::is_same_v<T, double>) value = get_seconds(group, name);
     else value = get_string(group, name);
   });
   return fit;
@@ -164,6 +200,9 @@ constexpr const char* straw_pass_columns[] = {"t", "mass", "x", "y", "z", "axis_
                                               "tilt", "max_bend", "end_on"};
 constexpr const char* straw_pass_units[] = {"s", "kg", "m", "m", "m", "1", "1", "1", "rad", "rad", "1"};
 constexpr hsize_t straw_pass_width = std::size(straw_pass_columns);
+// The curve's columns, named as the CSV header of `winnow export` (t_s,S).
+constexpr const char* curve_columns[] = {"t_s", "S"};
+constexpr const char* curve_units[] = {"s", "1"};
 static_assert(std::size(straw_pass_units) == straw_pass_width);
 
 /// A chunked, shuffled, deflated float64 table (rows × columns) with an unlimited first dimension.
@@ -252,27 +291,103 @@ std::string io_error_note(int error) {
   return {};
 }
 
+// The straws of a snapshot as XDMF polylines: one polyline per straw through its nodes in order
+// (straw i: straw_nodes rows offsets[i] .. offsets[i+1] − 1). Straws of one node count (every
+// experiment's: straw_segments + 1) are a Polyline topology, a (straws × nodes) table of node
+// indices; straws that differ are a Mixed topology, per straw the cell type 2 (polyline), its node
+// count and its node indices (XDMF model and format, "Topology": Polyline needs NodesPerElement,
+// Mixed gives each cell's type and, for a polyline, its node count).
+struct StrawPolylines {
+  std::vector<std::int64_t> connectivity;
+  std::size_t straws = 0;
+  std::size_t nodes_per_straw = 0;  ///< 0: the straws differ, Mixed
+};
+
+constexpr std::int64_t xdmf_polyline_cell = 2;
+
+StrawPolylines straw_polylines(const SnapshotRecord& s) {
+  StrawPolylines out;
+  if (s.straw_offsets.size() < 2) return out;
+  out.straws = s.straw_offsets.size() - 1;
+  out.nodes_per_straw = s.straw_offsets[1] - s.straw_offsets[0];
+  for (std::size_t i = 0; i < out.straws; ++i) {
+    if (s.straw_offsets[i + 1] - s.straw_offsets[i] != out.nodes_per_straw) out.nodes_per_straw = 0;
+  }
+  for (std::size_t i = 0; i < out.straws; ++i) {
+    const std::uint64_t first = s.straw_offsets[i], last = s.straw_offsets[i + 1];
+    if (out.nodes_per_straw == 0) {
+      out.connectivity.push_back(xdmf_polyline_cell);
+      out.connectivity.push_back(static_cast<std::int64_t>(last - first));
+    }
+    for (std::uint64_t j = first; j < last; ++j) out.connectivity.push_back(static_cast<std::int64_t>(j));
+  }
+  return out;
+}
+
+/// The snapshot's `straw_polylines` dataset (int64): (straws × nodes per straw), or the Mixed list.
+void write_straw_polylines(H5::Group& group, const StrawPolylines& p) {
+  const hsize_t dims[2] = {p.straws, p.nodes_per_straw};
+  const hsize_t flat = p.connectivity.size();
+  const H5::DataSpace space = p.nodes_per_straw > 0 ? H5::DataSpace(2, dims) : H5::DataSpace(1, &flat);
+  H5::DSetCreatPropList properties;
+  const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(p.straws, 4096)), std::max<hsize_t>(1, p.nodes_per_straw)};
+  const hsize_t flat_chunk = std::max<hsize_t>(1, std::min<hsize_t>(flat, 1 << 16));
+  properties.setChunk(p.nodes_per_straw > 0 ? 2 : 1, p.nodes_per_straw > 0 ? chunk : &flat_chunk);
+  properties.setShuffle();
+  properties.setDeflate(4);
+  group.createDataSet("straw_polylines", H5::PredType::STD_I64LE, space, properties)
+      .write(p.connectivity.data(), H5::PredType::NATIVE_INT64);
+}
+
+// The shortest text that reads back as the same double (XDMF Time values are compared to time_s).
+std::string exact(double x) {
+  char text[32];
+  const auto [end, error] = std::to_chars(text, text + sizeof text, x);
+  return error == std::errc() ? std::string(text, end) : std::to_string(x);
+}
+
 // Written in the temporary folder, fsynced and renamed over any older sidecar (a sidecar only
-// points into the archive; the archive itself is never replaced).
+// points into the archive; the archive itself is never replaced). Two temporal collections, one
+// grid per snapshot each: "grain" (the spheres as points with their radius) and "straw" (the
+// straws as polylines; a snapshot without straws has no straw grid). ParaView's XDMF reader
+// shows them as two blocks with one time step per snapshot.
 void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& temporaries) {
   const fs::path file = temporaries / (record.job_id + ".xmf");
   {
     std::ofstream out(file);
     const std::string h5 = archive_path(".", record.job_id).filename().string();
+    auto base = [&](std::size_t k) { return h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k); };
+    auto floats = [](std::size_t rows, const char* columns) {
+      return "<DataItem Dimensions=\"" + std::to_string(rows) + columns +
+             "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">";
+    };
     out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
-        << "<Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+        << "<Grid Name=\"grain\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
       const auto& s = record.snapshots[k];
-      const std::string base = h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k);
       const std::size_t n = s.sphere_positions_m.size();
-      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << s.time_s << "\"/>\n"
+      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n"
           << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-          << "  <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
-          << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
-          << "/sphere_positions</DataItem></Geometry>\n"
-          << "  <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base
+          << "  <Geometry GeometryType=\"XYZ\">" << floats(n, " 3") << base(k) << "/sphere_positions</DataItem></Geometry>\n"
+          << "  <Attribute Name=\"radius\" Center=\"Node\">" << floats(n, " 1") << base(k)
           << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
+    }
+    out << "</Grid>\n<Grid Name=\"straw\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+      const auto& s = record.snapshots[k];
+      const StrawPolylines p = straw_polylines(s);
+      if (p.straws == 0) continue;
+      out << " <Grid Name=\"straw_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n";
+      if (p.nodes_per_straw > 0) {
+        out << "  <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << p.straws << "\" NodesPerElement=\""
+            << p.nodes_per_straw << "\"><DataItem Dimensions=\"" << p.straws << " " << p.nodes_per_straw;
+      } else {
+        out << "  <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << p.straws << "\"><DataItem Dimensions=\""
+            << p.connectivity.size();
+      }
+      out << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << base(k) << "/straw_polylines</DataItem></Topology>\n"
+          << "  <Geometry GeometryType=\"XYZ\">" << floats(s.straw_nodes_m.size(), " 3") << base(k)
+          << "/straw_nodes</DataItem></Geometry>\n </Grid>\n";
     }
     out << "</Grid>\n</Domain></Xdmf>\n";
     out.close();
@@ -393,16 +508,19 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
     put(job, "straw_mass_kg", record.straw_mass_kg);
     put(job, "grain_count", record.grain_count);
     put(job, "straw_count", record.straw_count);
-    put(job, "reached_stop_fraction", std::uint64_t{record.reached_stop_fraction ? 1u : 0u});
-    put(job, "settle_capped", std::uint64_t{record.settle_capped ? 1u : 0u});
+    put(job, "reached_stop_fraction", record.reached_stop_fraction);
+    put(job, "settle_capped", record.settle_capped);
     for (const auto& [name, member] : bed_attributes) put(job, name, record.*member);
     write_pairs(job, "curve", record.t_s, record.fraction);
+    H5::DataSet curve = job.openDataSet("curve");
+    put(curve, "columns", std::vector<const char*>(std::begin(curve_columns), std::end(curve_columns)));
+    put(curve, "units", std::vector<const char*>(std::begin(curve_units), std::end(curve_units)));
     write_straw_passes(job, record);
     H5::Group fit = job.createGroup("fit");
     put_fit(fit, record.fit);
-    put(fit, "t50_raw", record.fit.t50_raw_s);
-    put(fit, "t80_raw", record.fit.t80_raw_s);
-    put(fit, "t90_raw", record.fit.t90_raw_s);
+    put(fit, "t50_raw_s", record.fit.t50_raw_s);
+    put(fit, "t80_raw_s", record.fit.t80_raw_s);
+    put(fit, "t90_raw_s", record.fit.t90_raw_s);
     H5::Group logistic = fit.createGroup("logistic");
     put_fit(logistic, record.fit.logistic);
     H5::Group snapshots = job.createGroup("snapshots");
@@ -418,6 +536,8 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
                   s.straw_nodes_m.size(), 3);
       std::vector<double> offsets(s.straw_offsets.begin(), s.straw_offsets.end());
       write_table(g, "straw_offsets", offsets.data(), offsets.size(), 1);
+      const StrawPolylines polylines = straw_polylines(s);
+      if (polylines.straws > 0) write_straw_polylines(g, polylines);  // for the XDMF sidecar
     }
     file.flush(H5F_SCOPE_GLOBAL);
     file.close();
@@ -475,8 +595,8 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.straw_mass_kg = get_double(job, "straw_mass_kg");
     record.grain_count = get_u64(job, "grain_count");
     record.straw_count = get_u64(job, "straw_count");
-    record.reached_stop_fraction = get_u64(job, "reached_stop_fraction") != 0;
-    record.settle_capped = get_u64(job, "settle_capped") != 0;
+    record.reached_stop_fraction = get_bool(job, "reached_stop_fraction");
+    record.settle_capped = get_bool(job, "settle_capped");
     for (const auto& [name, member] : bed_attributes) record.*member = get_double(job, name);
     hsize_t rows = 0, columns = 0;
     auto curve = read_table(job, "curve", {2}, rows, columns);
@@ -503,9 +623,9 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
     record.straw_end_on_max_tilt_rad = get_double(job.openDataSet("straw_passed"), "end_on_max_tilt_rad");
     H5::Group fit = job.openGroup("fit");
     static_cast<ModelFitRecord&>(record.fit) = get_fit(fit);
-    record.fit.t50_raw_s = get_double(fit, "t50_raw");
-    record.fit.t80_raw_s = get_double(fit, "t80_raw");
-    record.fit.t90_raw_s = get_double(fit, "t90_raw");
+    record.fit.t50_raw_s = get_seconds(fit, "t50_raw_s");
+    record.fit.t80_raw_s = get_seconds(fit, "t80_raw_s");
+    record.fit.t90_raw_s = get_seconds(fit, "t90_raw_s");
     record.fit.logistic = fit.nameExists("logistic") ? get_fit(fit.openGroup("logistic")) : not_archived("logistic");
     if (with_snapshots && job.nameExists("snapshots")) {
       H5::Group snapshots = job.openGroup("snapshots");

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
 
@@ -192,8 +193,8 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
     H5::H5File h5(file.string(), H5F_ACC_RDWR);
     H5::Group fit = h5.openGroup("/job/older/fit");
     fit.unlink("logistic");
-    fit.removeAttr("t50_raw");
-    fit.removeAttr("t90_raw");
+    fit.removeAttr("t50_raw_s");
+    fit.removeAttr("t90_raw_s");
   }
   archive::seal_archive(file);  // the change is the test's: sealed again
   const archive::JobRecord read = archive::read_archive(file);
@@ -202,6 +203,153 @@ TEST(Archive, OlderArchiveHasNoLogisticFit) {
   EXPECT_EQ(read.fit.logistic.model, "logistic");
   EXPECT_TRUE(std::isnan(read.fit.logistic.a));
   EXPECT_FALSE(read.fit.logistic.converged);
+  fs::remove_all(dir);
+}
+
+std::vector<std::string> string_list(const H5::H5Object& object, const char* name) {
+  H5::Attribute a = object.openAttribute(name);
+  hsize_t n = 0;
+  a.getSpace().getSimpleExtentDims(&n);
+  std::vector<char*> raw(n);
+  a.read(a.getStrType(), raw.data());
+  std::vector<std::string> out(raw.begin(), raw.end());
+  H5::DataSet::vlenReclaim(raw.data(), a.getStrType(), a.getSpace());
+  return out;
+}
+
+// What h5py or pandas sees: the curve names its columns and units (the CSV header t_s,S), a time
+// attribute carries its unit in its name, a boolean is an HDF5 enum FALSE = 0, TRUE = 1 (h5py's
+// numpy.bool_). The reader reads both these and the names and 0/1 integers of older archives.
+TEST(Archive, AttributesNameTheirUnitsAndBooleansAreBooleans) {
+  const fs::path dir = fresh_dir("attributes");
+  archive::JobRecord written = curve_record("attributes");
+  written.reached_stop_fraction = true;
+  written.settle_capped = false;
+  ASSERT_TRUE(written.fit.converged);
+  const fs::path file = archive::write_archive(dir, written);
+  {
+    H5::H5File h5(file.string(), H5F_ACC_RDONLY);
+    H5::Group job = h5.openGroup("/job/attributes");
+    H5::DataSet curve = job.openDataSet("curve");
+    EXPECT_EQ(string_list(curve, "columns"), (std::vector<std::string>{"t_s", "S"}));
+    EXPECT_EQ(string_list(curve, "units"), (std::vector<std::string>{"s", "1"}));
+    H5::Group fit = h5.openGroup("/job/attributes/fit");
+    for (H5::Group* g : {&fit}) {
+      for (const char* name : {"t50_fit_s", "t80_fit_s", "t90_fit_s", "t50_raw_s", "t80_raw_s", "t90_raw_s"}) {
+        EXPECT_TRUE(g->attrExists(name)) << name;
+      }
+      for (const char* name : {"t50_fit", "t80_fit", "t90_fit", "t50_raw", "t80_raw", "t90_raw"}) {
+        EXPECT_FALSE(g->attrExists(name)) << name << ": a time without its unit";
+      }
+    }
+    H5::Group logistic = fit.openGroup("logistic");
+    EXPECT_TRUE(logistic.attrExists("t80_fit_s"));
+    EXPECT_FALSE(logistic.attrExists("t80_fit"));
+    auto expect_boolean = [](const H5::H5Object& object, const char* name, bool value) {
+      H5::Attribute a = object.openAttribute(name);
+      ASSERT_EQ(a.getTypeClass(), H5T_ENUM) << name;
+      H5::EnumType type = a.getEnumType();
+      EXPECT_EQ(type.getNmembers(), 2) << name;
+      std::int8_t stored = -1;
+      type.getMemberValue(0, &stored);
+      EXPECT_EQ(type.nameOf(&stored, 16), "FALSE") << name;
+      EXPECT_EQ(stored, 0) << name;
+      type.getMemberValue(1, &stored);
+      EXPECT_EQ(type.nameOf(&stored, 16), "TRUE") << name;
+      EXPECT_EQ(stored, 1) << name;
+      EXPECT_EQ(type.getSuper().getSize(), 1u) << name << ": int8, as h5py writes numpy.bool_";
+      a.read(type, &stored);
+      EXPECT_EQ(stored, value ? 1 : 0) << name;
+    };
+    expect_boolean(fit, "converged", true);
+    expect_boolean(job, "reached_stop_fraction", true);
+    expect_boolean(job, "settle_capped", false);
+  }
+  const archive::JobRecord read = archive::read_archive(file);
+  EXPECT_TRUE(read.fit.converged);
+  EXPECT_TRUE(read.reached_stop_fraction);
+  EXPECT_FALSE(read.settle_capped);
+  EXPECT_EQ(read.fit.t80_fit_s, written.fit.t80_fit_s);
+  EXPECT_EQ(read.fit.t80_raw_s, written.fit.t80_raw_s);
+  EXPECT_EQ(read.fit.logistic.t80_fit_s, written.fit.logistic.t80_fit_s);
+  {  // an archive written before: times without their unit, booleans as uint64 0/1, a bare curve
+    H5::H5File h5(file.string(), H5F_ACC_RDWR);
+    H5::Group job = h5.openGroup("/job/attributes");
+    H5::Group fit = job.openGroup("fit");
+    auto rename_time = [](H5::Group& g, const char* current, const char* older) {
+      double value = 0.0;
+      g.openAttribute(current).read(H5::PredType::NATIVE_DOUBLE, &value);
+      g.removeAttr(current);
+      g.createAttribute(older, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_DOUBLE, &value);
+    };
+    auto as_integer = [](H5::Group& g, const char* name, std::uint64_t value) {
+      g.removeAttr(name);
+      g.createAttribute(name, H5::PredType::NATIVE_UINT64, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_UINT64, &value);
+    };
+    H5::Group logistic = fit.openGroup("logistic");
+    for (H5::Group* g : {&fit, &logistic}) {
+      for (const char* t : {"t50_fit", "t80_fit", "t90_fit"}) rename_time(*g, (std::string(t) + "_s").c_str(), t);
+      as_integer(*g, "converged", 1);
+    }
+    for (const char* t : {"t50_raw", "t80_raw", "t90_raw"}) rename_time(fit, (std::string(t) + "_s").c_str(), t);
+    as_integer(job, "reached_stop_fraction", 1);
+    as_integer(job, "settle_capped", 0);
+    H5::DataSet curve = job.openDataSet("curve");
+    curve.removeAttr("columns");
+    curve.removeAttr("units");
+  }
+  archive::seal_archive(file);  // the change is the test's: sealed again
+  const archive::JobRecord older = archive::read_archive(file);
+  EXPECT_TRUE(older.fit.converged);
+  EXPECT_TRUE(older.fit.logistic.converged);
+  EXPECT_TRUE(older.reached_stop_fraction);
+  EXPECT_FALSE(older.settle_capped);
+  EXPECT_EQ(older.fit.t50_fit_s, written.fit.t50_fit_s);
+  EXPECT_EQ(older.fit.t80_fit_s, written.fit.t80_fit_s);
+  EXPECT_EQ(older.fit.t90_raw_s, written.fit.t90_raw_s);
+  EXPECT_EQ(older.fit.t80_raw_s, written.fit.t80_raw_s);
+  EXPECT_EQ(older.fit.logistic.t80_fit_s, written.fit.logistic.t80_fit_s);
+  EXPECT_EQ(older.t_s, written.t_s);
+  fs::remove_all(dir);
+}
+
+// The XDMF sidecar as ParaView's XDMF reader takes it, checked by an independent reader
+// (tests/server/check_xdmf.py: xml.etree and h5py): well-formed, every dataset it names present in
+// the .h5 with the dimensions it states, the grain as points and the straw as one polyline per
+// straw, each a temporal collection over the snapshots. The experiment's straws all have
+// straw_segments + 1 nodes (a Polyline topology); a record whose straws differ (the archive
+// allows it) gets a Mixed one.
+int check_xdmf(const fs::path& xmf) {
+  const std::string command = "/usr/bin/python3 " WINNOW_SOURCE_DIR "/tests/server/check_xdmf.py '" + xmf.string() + "'";
+  return std::system(command.c_str());
+}
+
+archive::SnapshotRecord snapshot(double time_s, const std::vector<std::size_t>& nodes_per_straw) {
+  archive::SnapshotRecord s;
+  s.time_s = time_s;
+  s.box_z_m = 0.001 * time_s;
+  s.sphere_positions_m = {{0.01, 0.02, 0.03}, {0.02, 0.02, 0.03 - time_s}, {0.05, 0.01, 0.02}};
+  s.sphere_radii_m = {0.002, 0.0021, 0.0019};
+  s.straw_offsets = {0};
+  for (std::size_t straw = 0; straw < nodes_per_straw.size(); ++straw) {
+    for (std::size_t j = 0; j < nodes_per_straw[straw]; ++j) {
+      s.straw_nodes_m.push_back({0.01 * static_cast<double>(j), 0.02 * static_cast<double>(straw), 0.05 - time_s});
+    }
+    s.straw_offsets.push_back(s.straw_nodes_m.size());
+  }
+  return s;
+}
+
+TEST(Archive, XdmfShowsTheGrainAndTheStrawOverTime) {
+  const fs::path dir = fresh_dir("xdmf");
+  archive::JobRecord same = curve_record("xdmf-same");
+  same.snapshots = {snapshot(0.0, {4, 4}), snapshot(0.5, {4, 4}), snapshot(1.0, {4, 4})};
+  archive::write_archive(dir, same);
+  EXPECT_EQ(check_xdmf(dir / "xdmf-same.xmf"), 0);
+  archive::JobRecord differing = curve_record("xdmf-mixed");
+  differing.snapshots = {snapshot(0.25, {3, 2, 5}), snapshot(0.75, {}), snapshot(1.25, {3, 2, 5})};
+  archive::write_archive(dir, differing);
+  EXPECT_EQ(check_xdmf(dir / "xdmf-mixed.xmf"), 0);
   fs::remove_all(dir);
 }
 
