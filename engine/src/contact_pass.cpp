@@ -172,28 +172,27 @@ void hand_over_sphere_row(PairLists& pl, const StrawStore& st, std::uint32_t beg
   }
 }
 
-/// Segment–segment pairs (`pl.gg_contact` their contacts this step): the neighbours of (a, b) at
-/// a joint are (a ± 1, b) and (a, b ± 1), all in the list's order (segment_side_holds), so the
-/// carried history needs no change of sign.
-void hand_over_segment_pairs(PairLists& pl, const StrawStore& st) {
-  const std::size_t nq = pl.gg_a.size();
+/// Segment–segment pair p (`pl.gg_contact` the pairs' contacts this step): the neighbours of
+/// (a, b) at a joint are (a ± 1, b) and (a, b ± 1), all in the list's order
+/// (segment_side_holds), so the carried history needs no change of sign. Only a pair that holds
+/// its contact is written and only one that leaves it to a neighbour is read, so the pairs can
+/// be handed over in parallel, in any order, with the same result.
+void hand_over_segment_pair(PairLists& pl, const StrawStore& st, std::size_t p) {
+  if (pl.gg_contact[p].hold != JointHold::here || pl.gg_active[p]) return;
   const auto ns = static_cast<std::int64_t>(st.segment_count());
-  for (std::size_t p = 0; p < nq; ++p) {
-    if (pl.gg_contact[p].hold != JointHold::here || pl.gg_active[p]) continue;
-    const std::int64_t a = pl.gg_a[p], b = pl.gg_b[p];
-    const std::int64_t neighbours[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
-    for (const auto& gh : neighbours) {
-      const std::int64_t g = gh[0], h = gh[1];
-      if (g < 0 || h >= ns || g >= h) continue;
-      const auto ug = static_cast<std::uint32_t>(g), uh = static_cast<std::uint32_t>(h);
-      if (st.seg_straw[ug] != st.seg_straw[a] || st.seg_straw[uh] != st.seg_straw[b] || st.adjacent(ug, uh)) continue;
-      const std::int64_t q = pl.segment_pair_index(ug, uh);
-      if (q < 0) continue;
-      const auto uq = static_cast<std::size_t>(q);
-      if (!pl.gg_active[uq] || pl.gg_contact[uq].hold != JointHold::neighbour) continue;
-      pl.gg_shear[p] = pl.gg_shear[uq];
-      break;
-    }
+  const std::int64_t a = pl.gg_a[p], b = pl.gg_b[p];
+  const std::int64_t neighbours[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
+  for (const auto& gh : neighbours) {
+    const std::int64_t g = gh[0], h = gh[1];
+    if (g < 0 || h >= ns || g >= h) continue;
+    const auto ug = static_cast<std::uint32_t>(g), uh = static_cast<std::uint32_t>(h);
+    if (st.seg_straw[ug] != st.seg_straw[a] || st.seg_straw[uh] != st.seg_straw[b] || st.adjacent(ug, uh)) continue;
+    const std::int64_t q = pl.segment_pair_index(ug, uh);
+    if (q < 0) continue;
+    const auto uq = static_cast<std::size_t>(q);
+    if (!pl.gg_active[uq] || pl.gg_contact[uq].hold != JointHold::neighbour) continue;
+    pl.gg_shear[p] = pl.gg_shear[uq];
+    return;
   }
 }
 
@@ -364,16 +363,16 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
         }
       }
 
-      // 3. segment–segment pairs: every pair's contact first, then (one thread; the neighbours
-      //    of a pair lie anywhere in the list) the hand-over at joints, then the forces.
+      // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
+      //    lie anywhere in the list) the hand-over at joints, then the forces.
       const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
 #pragma omp for schedule(static)
       for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
         const auto p = static_cast<std::size_t>(pp);
         segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
       }
-#pragma omp single
-      hand_over_segment_pairs(pl, st);
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
 #pragma omp for schedule(static) nowait
       for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
         const auto p = static_cast<std::size_t>(pp);

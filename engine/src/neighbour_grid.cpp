@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "winnow/engine/neighbour_grid.hpp"
 
+#include "ordered_parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -36,21 +38,19 @@ void NeighbourGrid::setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, 
   m_cell_start.assign(total() + 1, 0);
 }
 
-void NeighbourGrid::bin(const Eigen::Vector3d* points, std::size_t count) {
+void NeighbourGrid::bin(const Eigen::Vector3d* points, std::size_t count, int threads) {
   m_cells.resize(count);
-  for (std::size_t i = 0; i < count; ++i) m_cells[i] = cell_of(points[i]);
-  bin_cells(m_cells.data(), count);
+  std::uint32_t* const cells = m_cells.data();
+  const auto n = static_cast<std::ptrdiff_t>(count);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) cells[i] = cell_of(points[i]);
+  bin_cells(m_cells.data(), count, threads);
 }
 
-void NeighbourGrid::bin_cells(const std::uint32_t* cells, std::size_t count) {
-  std::fill(m_cell_start.begin(), m_cell_start.end(), 0u);
-  for (std::size_t i = 0; i < count; ++i) ++m_cell_start[cells[i] + 1];
-  for (std::size_t c = 1; c < m_cell_start.size(); ++c) m_cell_start[c] += m_cell_start[c - 1];
-  m_items.resize(count);
-  // Stable counting sort: items keep ascending order within a cell.
-  std::vector<std::uint32_t>& fill = m_cells_fill;
-  fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
-  for (std::size_t i = 0; i < count; ++i) m_items[fill[cells[i]]++] = static_cast<std::uint32_t>(i);
+void NeighbourGrid::bin_cells(const std::uint32_t* cells, std::size_t count, int threads) {
+  // Stable: items keep ascending order within a cell.
+  stable_counting_sort(count, cell_count(), [cells](std::size_t i) { return cells[i]; }, m_cell_start, m_items, threads,
+                       m_sort_scratch);
 }
 
 int NeighbourGrid::neighbour_cells(std::uint32_t cell, std::array<std::uint32_t, 27>& out) const {

@@ -44,24 +44,37 @@ bool SearchScene::segment_pair_near(std::uint32_t g, std::uint32_t h) const {
 }
 
 void SearchScene::setup_grids(NeighbourGrid& sgrid, NeighbourGrid& ggrid, std::vector<Vec3>& mids) const {
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  Vec3 hi = -lo;
-  for (const Vec3& x : spheres.x) {
-    lo = lo.cwiseMin(x);
-    hi = hi.cwiseMax(x);
-  }
+  // The extent of the bodies, as min/max reductions (exact, so any thread count finds the same).
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double lo_x = inf, lo_y = inf, lo_z = inf, hi_x = -inf, hi_y = -inf, hi_z = -inf;
+  double reach = 0.0;  // largest half length + radius of a segment, as it is now
+  double r_max = 0.0;
   const std::size_t ns = straws.segment_count();
   mids.resize(ns);
-  double reach = 0.0;  // largest half length + radius of a segment, as it is now
-  for (std::uint32_t g = 0; g < ns; ++g) {
-    const std::uint32_t a = straws.seg_node[g];
-    Vec3 mid = straws.segment_midpoint(g);
-    reach = std::max(reach, 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g));
-    if (period.periodic) period.wrap(mid);
-    mids[g] = mid;
-    lo = lo.cwiseMin(mid);
-    hi = hi.cwiseMax(mid);
+  const auto ni = static_cast<std::ptrdiff_t>(spheres.size());
+  const auto nsi = static_cast<std::ptrdiff_t>(ns);
+#pragma omp parallel num_threads(threads) reduction(min : lo_x, lo_y, lo_z) reduction(max : hi_x, hi_y, hi_z, reach, r_max)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const Vec3& x = spheres.x[static_cast<std::size_t>(ii)];
+      lo_x = std::min(lo_x, x.x()), lo_y = std::min(lo_y, x.y()), lo_z = std::min(lo_z, x.z());
+      hi_x = std::max(hi_x, x.x()), hi_y = std::max(hi_y, x.y()), hi_z = std::max(hi_z, x.z());
+      r_max = std::max(r_max, spheres.radius_m[static_cast<std::size_t>(ii)]);
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
+      const auto g = static_cast<std::uint32_t>(gg);
+      const std::uint32_t a = straws.seg_node[g];
+      Vec3 mid = straws.segment_midpoint(g);
+      reach = std::max(reach, 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g));
+      if (period.periodic) period.wrap(mid);
+      mids[g] = mid;
+      lo_x = std::min(lo_x, mid.x()), lo_y = std::min(lo_y, mid.y()), lo_z = std::min(lo_z, mid.z());
+      hi_x = std::max(hi_x, mid.x()), hi_y = std::max(hi_y, mid.y()), hi_z = std::max(hi_z, mid.z());
+    }
   }
+  Vec3 lo(lo_x, lo_y, lo_z), hi(hi_x, hi_y, hi_z);
   if (!(lo.z() <= hi.z())) {
     lo.setZero();
     hi.setZero();
@@ -76,8 +89,6 @@ void SearchScene::setup_grids(NeighbourGrid& sgrid, NeighbourGrid& ggrid, std::v
       hi[a] = std::min(std::max(hi[a], lo[a]), len);
     }
   }
-  double r_max = 0.0;
-  for (double r : spheres.radius_m) r_max = std::max(r_max, r);
   const std::array<bool, 3> per{period.periodic, period.periodic, false};
   sgrid.setup(lo, hi, per, 2.0 * r_max + skin_m, std::max<std::size_t>(2 * spheres.size() + 64, 64));
   const double seg_cell = std::max(2.0 * reach, reach + r_max) + skin_m;
@@ -89,56 +100,64 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
   const std::size_t n = spheres.size();
   const std::size_t ns = straws.segment_count();
   const std::vector<Vec3>& sx = spheres.x;
-  out.ss_start.assign(n + 1, 0);
-  out.ss_j.clear();
-  std::array<std::uint32_t, 27> cells{};
+  // Each row is found on its own (its stencil of cells, its entries sorted) and build_rows joins
+  // the rows in order: the lists of a serial search, on any number of threads.
   const std::vector<std::uint32_t>& sitems = sgrid.items();
-  for (std::size_t i = 0; i < n; ++i) {
+  auto sphere_row = [&](std::size_t i, std::vector<std::uint32_t>& row) {
+    std::array<std::uint32_t, 27> cells{};
     const int nc = sgrid.neighbour_cells(sgrid.cell_of(sx[i]), cells);
-    const std::size_t row_begin = out.ss_j.size();
+    const std::size_t row_begin = row.size();
     for (int c = 0; c < nc; ++c) {
       const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
       for (std::uint32_t k = sgrid.begin(cell); k < sgrid.end(cell); ++k) {
         const std::uint32_t j = sitems[k];
-        if (j > i && sphere_pair_near(i, j)) out.ss_j.push_back(j);
+        if (j > i && sphere_pair_near(i, j)) row.push_back(j);
       }
     }
-    std::sort(out.ss_j.begin() + static_cast<std::ptrdiff_t>(row_begin), out.ss_j.end());
-    out.ss_start[i + 1] = static_cast<std::uint32_t>(out.ss_j.size());
-  }
+    std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
+  };
+  build_rows(n, sphere_row, out.ss_start, out.ss_j, threads, out.blocks);
   out.sg_start.assign(n + 1, 0);
   out.sg_seg.clear();
+  out.gg_start.assign(ns + 1, 0);
   out.gg_a.clear();
   out.gg_b.clear();
   if (ns == 0) return;
   // Bounding sphere of each segment's capsule about its midpoint (half length + radius): a
   // candidate whose bounding spheres are further apart than the skin cannot pass the exact
   // capsule test, so it is rejected before the closest-point computation (same lists).
-  std::vector<double> bound(ns);
-  for (std::uint32_t g = 0; g < ns; ++g) {
+  std::vector<double>& bound = out.bound;
+  bound.resize(ns);
+  const auto nsi = static_cast<std::ptrdiff_t>(ns);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
+    const auto g = static_cast<std::uint32_t>(gg);
     const std::uint32_t a = straws.seg_node[g];
     bound[g] = 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g);
   }
   constexpr double bound_margin = 1.0 + 1e-9;  // keep borderline pairs for the exact test
   const std::vector<std::uint32_t>& gitems = ggrid.items();
-  for (std::size_t i = 0; i < n; ++i) {
+  auto sphere_segment_row = [&](std::size_t i, std::vector<std::uint32_t>& row) {
+    std::array<std::uint32_t, 27> cells{};
     const int nc = ggrid.neighbour_cells(ggrid.cell_of(sx[i]), cells);
-    const std::size_t row_begin = out.sg_seg.size();
+    const std::size_t row_begin = row.size();
     for (int c = 0; c < nc; ++c) {
       const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
       for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
         const std::uint32_t g = gitems[k];
         const double far = (spheres.radius_m[i] + bound[g] + skin_m) * bound_margin;
         if (period.minimum_image(sx[i] - mids[g]).squaredNorm() > far * far) continue;
-        if (sphere_segment_near(i, g)) out.sg_seg.push_back(g);
+        if (sphere_segment_near(i, g)) row.push_back(g);
       }
     }
-    std::sort(out.sg_seg.begin() + static_cast<std::ptrdiff_t>(row_begin), out.sg_seg.end());
-    out.sg_start[i + 1] = static_cast<std::uint32_t>(out.sg_seg.size());
-  }
-  for (std::uint32_t g = 0; g < ns; ++g) {
+    std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
+  };
+  build_rows(n, sphere_segment_row, out.sg_start, out.sg_seg, threads, out.blocks);
+  auto segment_row = [&](std::size_t gi, std::vector<std::uint32_t>& row) {
+    const auto g = static_cast<std::uint32_t>(gi);
+    std::array<std::uint32_t, 27> cells{};
     const int nc = ggrid.neighbour_cells(ggrid.cell_of(mids[g]), cells);
-    const std::size_t row_begin = out.gg_b.size();
+    const std::size_t row_begin = row.size();
     for (int c = 0; c < nc; ++c) {
       const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
       for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
@@ -146,41 +165,55 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
         if (h <= g) continue;
         const double far = (bound[g] + bound[h] + skin_m) * bound_margin;
         if (period.minimum_image(mids[g] - mids[h]).squaredNorm() > far * far) continue;
-        if (segment_pair_near(g, h)) out.gg_b.push_back(h);
+        if (segment_pair_near(g, h)) row.push_back(h);
       }
     }
-    std::sort(out.gg_b.begin() + static_cast<std::ptrdiff_t>(row_begin), out.gg_b.end());
-    out.gg_a.resize(out.gg_b.size(), g);
+    std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
+  };
+  build_rows(ns, segment_row, out.gg_start, out.gg_b, threads, out.blocks);
+  out.gg_a.resize(out.gg_b.size());
+  const std::uint32_t* const gg_start = out.gg_start.data();
+  std::uint32_t* const gg_a = out.gg_a.data();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
+    const auto g = static_cast<std::uint32_t>(gg);
+    std::fill(gg_a + gg_start[g], gg_a + gg_start[g + 1], g);
   }
 }
 
 // ---------------------------------------------------------------- the lists
 
-void PairLists::rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m) {
-  const SearchScene scene{spheres, straws, period, skin_m};
+void PairLists::rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m,
+                        int threads) {
+  const SearchScene scene{spheres, straws, period, skin_m, threads};
   scene.setup_grids(m_sphere_grid, m_segment_grid, m_seg_mid);
   // Sort the spheres by grid cell (stable), carrying every per-sphere array.
   const std::size_t n = spheres.size();
+  const auto ni = static_cast<std::ptrdiff_t>(n);
   m_cell.resize(n);
-  for (std::size_t i = 0; i < n; ++i) m_cell[i] = m_sphere_grid.cell_of(spheres.x[i]);
-  m_sphere_grid.bin_cells(m_cell.data(), n);
-  spheres.permute(m_sphere_grid.items());  // items: new → old
+  auto cells_of_spheres = [&] {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::ptrdiff_t i = 0; i < ni; ++i) m_cell[static_cast<std::size_t>(i)] = m_sphere_grid.cell_of(spheres.x[static_cast<std::size_t>(i)]);
+  };
+  cells_of_spheres();
+  m_sphere_grid.bin_cells(m_cell.data(), n, threads);
+  spheres.permute(m_sphere_grid.items(), threads);  // items: new → old
   // After the sort, storage index i is the i-th item of the grid: rebin as identity.
-  for (std::size_t i = 0; i < n; ++i) m_cell[i] = m_sphere_grid.cell_of(spheres.x[i]);
-  m_sphere_grid.bin_cells(m_cell.data(), n);
-  m_segment_grid.bin(m_seg_mid.data(), straws.segment_count());
+  cells_of_spheres();
+  m_sphere_grid.bin_cells(m_cell.data(), n, threads);
+  m_segment_grid.bin(m_seg_mid.data(), straws.segment_count(), threads);
 
   scene.search(m_sphere_grid, m_segment_grid, m_seg_mid, m_found);
-  transfer_sphere_history(spheres, spheres.rolling);
-  transfer_segment_history(spheres, straws, spheres.rolling);
-  build_reverse_indices(n, straws.segment_count());
+  transfer_sphere_history(spheres, spheres.rolling, threads);
+  transfer_segment_history(spheres, straws, spheres.rolling, threads);
+  build_reverse_indices(n, straws.segment_count(), threads);
   spheres.x_at_build = spheres.x;
   straws.x_at_build = straws.x;
   m_list_sphere_id = spheres.id;
   m_list_seg_key = straws.seg_key;
 }
 
-void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling) {
+void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling, int threads) {
   const std::size_t n = spheres.size();
   const std::vector<std::uint32_t>& new_start = m_found.ss_start;
   const std::vector<std::uint32_t>& new_j = m_found.ss_j;
@@ -195,7 +228,11 @@ void PairLists::transfer_sphere_history(const SphereStore& spheres, bool rolling
   m_new_active.assign(np, 0);
   const bool have_old = !ss_start.empty() && ss_start.size() == m_list_sphere_id.size() + 1;
   if (have_old) {
-    for (std::size_t i = 0; i < n; ++i) {
+    // Each new pair looks its history up on its own: pairs in parallel, the same result.
+    const auto ni = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
       for (std::uint32_t p = new_start[i]; p < new_start[i + 1]; ++p) {
         const std::int32_t oa = m_old_row_of_id[spheres.id[i]];
         const std::int32_t ob = m_old_row_of_id[spheres.id[new_j[p]]];
@@ -240,11 +277,14 @@ class KeyedHistory {
   /// `rolling` may be null (pairs without a rolling history).
   template <class KeyOf>
   void carry_over(std::size_t pair_count, KeyOf key_of, std::vector<Vec3>& shear, std::vector<std::uint8_t>& active,
-                  std::vector<Vec3>* rolling = nullptr) const {
+                  int threads, std::vector<Vec3>* rolling = nullptr) const {
     shear.assign(pair_count, Vec3::Zero());
     active.assign(pair_count, 0);
     if (rolling) rolling->assign(pair_count, Vec3::Zero());
-    for (std::size_t p = 0; p < pair_count; ++p) {
+    const auto np = static_cast<std::ptrdiff_t>(pair_count);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::ptrdiff_t pp = 0; pp < np; ++pp) {
+      const auto p = static_cast<std::size_t>(pp);
       const auto [a, b] = key_of(p);
       const auto it = std::lower_bound(m_entries.begin(), m_entries.end(), Entry{a, b, Vec3::Zero(), Vec3::Zero()});
       if (it != m_entries.end() && it->a == a && it->b == b) {
@@ -266,7 +306,8 @@ class KeyedHistory {
 
 }  // namespace
 
-void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling) {
+void PairLists::transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling,
+                                         int threads) {
   // Sphere–segment pairs, keyed (sphere id, segment key), with their rolling history.
   KeyedHistory old;
   if (sg_start.size() == m_list_sphere_id.size() + 1) {
@@ -282,13 +323,17 @@ void PairLists::transfer_segment_history(const SphereStore& spheres, const Straw
   }
   old.sort();
   // The row (sphere) of each new pair.
-  std::vector<std::uint32_t> row(m_found.sg_seg.size());
-  for (std::uint32_t i = 0; i + 1 < m_found.sg_start.size(); ++i) {
-    for (std::uint32_t p = m_found.sg_start[i]; p < m_found.sg_start[i + 1]; ++p) row[p] = i;
+  std::vector<std::uint32_t>& row = m_sg_row;
+  row.resize(m_found.sg_seg.size());
+  const auto rows = static_cast<std::ptrdiff_t>(m_found.sg_start.size()) - 1;
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < rows; ++ii) {
+    const auto i = static_cast<std::uint32_t>(ii);
+    std::fill(row.begin() + m_found.sg_start[i], row.begin() + m_found.sg_start[i + 1], i);
   }
   old.carry_over(
       row.size(), [&](std::size_t p) { return std::pair<std::uint64_t, std::uint64_t>{spheres.id[row[p]], straws.seg_key[m_found.sg_seg[p]]}; },
-      m_new_shear, m_new_active, rolling ? &m_new_rolling : nullptr);
+      m_new_shear, m_new_active, threads, rolling ? &m_new_rolling : nullptr);
   sg_start.swap(m_found.sg_start);
   sg_seg.swap(m_found.sg_seg);
   sg_shear.swap(m_new_shear);
@@ -305,7 +350,7 @@ void PairLists::transfer_segment_history(const SphereStore& spheres, const Straw
   old_gg.carry_over(
       m_found.gg_a.size(),
       [&](std::size_t p) { return std::pair<std::uint64_t, std::uint64_t>{straws.seg_key[m_found.gg_a[p]], straws.seg_key[m_found.gg_b[p]]}; },
-      m_new_shear, m_new_active);
+      m_new_shear, m_new_active, threads);
   gg_a.swap(m_found.gg_a);
   gg_b.swap(m_found.gg_b);
   gg_shear.swap(m_new_shear);
@@ -328,37 +373,20 @@ std::int64_t PairLists::segment_pair_index(std::uint32_t g, std::uint32_t h) con
   return lo < gg_a.size() && gg_a[lo] == g && gg_b[lo] == h ? static_cast<std::int64_t>(lo) : -1;
 }
 
-namespace {
-
-// start/index of the entries of each owner (a counting sort of `owner`, stable).
-void counting_index(const std::vector<std::uint32_t>& owner, std::size_t n, std::vector<std::uint32_t>& start,
-                    std::vector<std::uint32_t>& index) {
-  start.assign(n + 1, 0);
-  for (std::uint32_t o : owner) ++start[o + 1];
-  for (std::size_t k = 1; k <= n; ++k) start[k] += start[k - 1];
-  index.resize(owner.size());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t p = 0; p < owner.size(); ++p) index[fill[owner[p]]++] = static_cast<std::uint32_t>(p);
-}
-
-}  // namespace
-
-void PairLists::build_reverse_indices(std::size_t sphere_count, std::size_t ns) {
-  counting_index(ss_j, sphere_count, ss_rev_start, ss_rev);
-  counting_index(sg_seg, ns, sg_rev_start, sg_rev);
-  // Segment–segment: each pair appears under both segments; entry = 2·pair + side.
-  gg_rev_start.assign(ns + 1, 0);
-  for (std::size_t p = 0; p < gg_a.size(); ++p) {
-    ++gg_rev_start[gg_a[p] + 1];
-    ++gg_rev_start[gg_b[p] + 1];
-  }
-  for (std::size_t k = 1; k <= ns; ++k) gg_rev_start[k] += gg_rev_start[k - 1];
-  gg_rev.resize(2 * gg_a.size());
-  std::vector<std::uint32_t> fill(gg_rev_start.begin(), gg_rev_start.end() - 1);
-  for (std::size_t p = 0; p < gg_a.size(); ++p) {
-    gg_rev[fill[gg_a[p]]++] = static_cast<std::uint32_t>(2 * p);
-    gg_rev[fill[gg_b[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
-  }
+void PairLists::build_reverse_indices(std::size_t sphere_count, std::size_t ns, int threads) {
+  // start/index of the entries of each owner: a stable counting sort by owner.
+  const std::uint32_t* const ss_other = ss_j.data();
+  stable_counting_sort(ss_j.size(), sphere_count, [ss_other](std::size_t p) { return ss_other[p]; }, ss_rev_start,
+                       ss_rev, threads, m_sort_scratch);
+  const std::uint32_t* const sg_segment = sg_seg.data();
+  stable_counting_sort(sg_seg.size(), ns, [sg_segment](std::size_t p) { return sg_segment[p]; }, sg_rev_start, sg_rev,
+                       threads, m_sort_scratch);
+  // Segment–segment: each pair appears under both segments; entry e = 2·pair + side, sorted by
+  // the segment of that side.
+  const std::uint32_t* const ga = gg_a.data();
+  const std::uint32_t* const gb = gg_b.data();
+  stable_counting_sort(2 * gg_a.size(), ns, [ga, gb](std::size_t e) { return (e & 1u) ? gb[e >> 1] : ga[e >> 1]; },
+                       gg_rev_start, gg_rev, threads, m_sort_scratch);
 }
 
 std::size_t PairLists::memory_bytes() const {
@@ -372,7 +400,9 @@ std::size_t PairLists::memory_bytes() const {
   for (const auto* v : {&m_found.ss_start, &m_found.ss_j, &m_found.sg_start, &m_found.sg_seg, &m_found.gg_a, &m_found.gg_b}) {
     b += bytes_of(*v);
   }
+  b += bytes_of(m_found.gg_start) + bytes_of(m_found.bound) + m_found.blocks.memory_bytes();
   b += bytes_of(m_new_shear) + bytes_of(m_new_rolling) + bytes_of(m_new_active) + bytes_of(m_old_row_of_id);
+  b += bytes_of(m_sg_row) + bytes_of(m_sort_scratch);
   return b;
 }
 

@@ -5,12 +5,16 @@
 // some material pair has rolling resistance), the per-pair force slots the contact pass fills,
 // and the reverse indices the gathers read. A rebuild lays the cell grids over the bodies, sorts
 // the spheres by cell, searches, and carries every active pair's history over to the new lists
-// by stable ids (sphere id, segment key), so a rebuild never changes a contact.
+// by stable ids (sphere id, segment key), so a rebuild never changes a contact. Every part of a
+// rebuild runs on the simulation's threads and gives the same lists for any thread count:
+// binning and reverse indices by a parallel stable counting sort, the search row by row into
+// per-block buffers joined in row order (ordered_parallel.hpp), the history carried per pair.
 //
 // Layout: sphere–sphere pairs in rows by the first sphere (ss_start/ss_j), sphere–segment pairs
 // in rows by the sphere (sg_start/sg_seg), segment–segment pairs as a flat list (gg_a < gg_b).
 
 #include "lateral_period.hpp"
+#include "ordered_parallel.hpp"
 #include "sphere_store.hpp"
 #include "straw_store.hpp"
 #include "winnow/engine/contact_geometry.hpp"
@@ -65,12 +69,14 @@ struct StrawContact {
   JointHold hold = JointHold::apart;
 };
 
-/// What the neighbour search reads: the bodies, the lateral boundary and the Verlet skin.
+/// What the neighbour search reads: the bodies, the lateral boundary and the Verlet skin; and
+/// the threads it runs on (the lists do not depend on them).
 struct SearchScene {
   const SphereStore& spheres;
   const StrawStore& straws;
   const LateralPeriod& period;
   double skin_m;
+  int threads = 1;
 
   [[nodiscard]] bool sphere_pair_near(std::size_t i, std::size_t j) const;
   [[nodiscard]] bool sphere_segment_near(std::size_t i, std::uint32_t g) const;
@@ -78,9 +84,12 @@ struct SearchScene {
   /// Lays both grids over the bodies' current extent and computes the segment midpoints.
   void setup_grids(NeighbourGrid& sphere_grid, NeighbourGrid& segment_grid, std::vector<Vec3>& mids) const;
 
-  /// The three lists found by a grid search at the current positions.
+  /// The three lists found by a grid search at the current positions (gg_start: the rows of
+  /// gg_b by gg_a), and the search's scratch.
   struct Found {
-    std::vector<std::uint32_t> ss_start, ss_j, sg_start, sg_seg, gg_a, gg_b;
+    std::vector<std::uint32_t> ss_start, ss_j, sg_start, sg_seg, gg_start, gg_a, gg_b;
+    std::vector<double> bound;  ///< bounding-sphere radius of each segment
+    RowBlocks blocks;
   };
   /// Grid search (grids set up and binned: spheres by storage index, segments by midpoint).
   void search(const NeighbourGrid& sphere_grid, const NeighbourGrid& segment_grid, const std::vector<Vec3>& mids,
@@ -111,13 +120,13 @@ class PairLists {
 
   /// Full rebuild: sorts `spheres` by cell, searches, carries the histories over, and records
   /// the positions the skin is measured from.
-  void rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m);
+  void rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m, int threads);
   [[nodiscard]] std::size_t memory_bytes() const;
 
  private:
-  void transfer_sphere_history(const SphereStore& spheres, bool rolling);
-  void transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling);
-  void build_reverse_indices(std::size_t sphere_count, std::size_t segment_count);
+  void transfer_sphere_history(const SphereStore& spheres, bool rolling, int threads);
+  void transfer_segment_history(const SphereStore& spheres, const StrawStore& straws, bool rolling, int threads);
+  void build_reverse_indices(std::size_t sphere_count, std::size_t segment_count, int threads);
 
   NeighbourGrid m_sphere_grid, m_segment_grid;
   std::vector<Vec3> m_seg_mid;
@@ -128,6 +137,8 @@ class PairLists {
   std::vector<Vec3> m_new_shear, m_new_rolling;    ///< scratch
   std::vector<std::uint8_t> m_new_active;          ///< scratch
   std::vector<std::int32_t> m_old_row_of_id;       ///< scratch
+  std::vector<std::uint32_t> m_sg_row;             ///< scratch: the row (sphere) of each new pair
+  std::vector<std::uint32_t> m_sort_scratch;       ///< scratch of the counting sorts
 };
 
 }  // namespace winnow::engine

@@ -304,7 +304,7 @@ void Simulation::set_background_damping(double rate_per_s) { m_state->background
 
 Simulation::NeighbourPairs Simulation::neighbour_pairs(bool brute_force) const {
   const SimulationState& st = *m_state;
-  const SearchScene scene{st.spheres, st.straws, st.period, st.skin};
+  const SearchScene scene{st.spheres, st.straws, st.period, st.skin, st.threads};
   const std::vector<std::uint32_t>& id = st.spheres.id;
   NeighbourPairs out;
   const std::size_t n = st.spheres.size();
@@ -325,14 +325,15 @@ Simulation::NeighbourPairs Simulation::neighbour_pairs(bool brute_force) const {
       }
     }
   } else {
-    // The search the lists are built with, on grids of its own at the current positions.
+    // The search the lists are built with (on the simulation's threads), on grids of its own
+    // at the current positions.
     NeighbourGrid sphere_grid, segment_grid;
     std::vector<Vec3> mids;
     scene.setup_grids(sphere_grid, segment_grid, mids);
     std::vector<std::uint32_t> cells(n);
     for (std::size_t i = 0; i < n; ++i) cells[i] = sphere_grid.cell_of(st.spheres.x[i]);
-    sphere_grid.bin_cells(cells.data(), n);
-    segment_grid.bin(mids.data(), mids.size());
+    sphere_grid.bin_cells(cells.data(), n, st.threads);
+    segment_grid.bin(mids.data(), mids.size(), st.threads);
     SearchScene::Found found;
     scene.search(sphere_grid, segment_grid, mids, found);
     for (std::size_t i = 0; i < n; ++i) {

@@ -43,7 +43,7 @@ struct SimulationState {
     return config.gravity_m_per_s2 - Vec3(0.0, 0.0, box.acceleration_m_per_s2(t));
   }
   void rebuild() {
-    pairs.rebuild(spheres, straws, period, skin);
+    pairs.rebuild(spheres, straws, period, skin, threads);
     need_rebuild = false;
   }
 };

@@ -27,11 +27,12 @@ std::uint32_t SphereStore::add(const SphereSpec& s, const LateralPeriod& period)
   return id[i];
 }
 
-void SphereStore::permute(const std::vector<std::uint32_t>& order) {
-  const std::size_t n = size();
+void SphereStore::permute(const std::vector<std::uint32_t>& order, int threads) {
+  const auto n = static_cast<std::ptrdiff_t>(size());
   for_each_field([&](auto& field) {
-    std::remove_reference_t<decltype(field)> moved(n);
-    for (std::size_t i = 0; i < n; ++i) moved[i] = field[order[i]];
+    std::remove_reference_t<decltype(field)> moved(static_cast<std::size_t>(n));
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) moved[static_cast<std::size_t>(i)] = field[order[static_cast<std::size_t>(i)]];
     field.swap(moved);
   });
 }

@@ -39,7 +39,7 @@ class SphereStore {
   /// returns its id.
   std::uint32_t add(const SphereSpec& spec, const LateralPeriod& period);
   /// Reorders every field: new index i takes old index order[i].
-  void permute(const std::vector<std::uint32_t>& order);
+  void permute(const std::vector<std::uint32_t>& order, int threads);
   /// Keeps the spheres with keep[i] != 0, in order; returns whether any was dropped.
   bool keep_only(const std::vector<std::uint8_t>& keep);
   [[nodiscard]] std::size_t memory_bytes() const;

@@ -2,8 +2,9 @@
 #pragma once
 // A uniform cell grid for the neighbour search: cells at least `min_cell` wide, so every pair
 // closer than that lies in the same or in adjacent cells (27-cell stencil). Items are binned by a
-// reference point (sphere centre, segment midpoint) with a counting sort: O(N + cells), no
-// allocation once the buffers have grown. Axes are either bounded (points outside are clamped
+// reference point (sphere centre, segment midpoint) with a stable counting sort in parallel
+// whose result does not depend on the thread count (ordered_parallel.hpp): O(N + threads·cells),
+// no allocation once the buffers have grown. Axes are either bounded (points outside are clamped
 // into the edge cells, which keeps the search correct) or periodic (points wrap; a periodic axis
 // with fewer than 3 cells becomes a single cell so no pair is found twice). The number of cells
 // is capped near the number of items, widening cells where the bodies are spread thin, so the
@@ -44,10 +45,11 @@ class NeighbourGrid {
   void setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::array<bool, 3> periodic, double min_cell,
              std::size_t max_cells);
 
-  /// Bins items by their points; afterwards items_in(cell) lists them in ascending index order.
-  void bin(const Eigen::Vector3d* points, std::size_t count);
+  /// Bins items by their points with `threads` threads; afterwards the items of each cell are
+  /// listed in ascending index order (the same lists for any thread count).
+  void bin(const Eigen::Vector3d* points, std::size_t count, int threads);
   /// Bins the cell indices given (from cell_of) — for callers that sort their own storage.
-  void bin_cells(const std::uint32_t* cells, std::size_t count);
+  void bin_cells(const std::uint32_t* cells, std::size_t count, int threads);
 
   [[nodiscard]] std::uint32_t cell_of(const Eigen::Vector3d& x) const {
     return static_cast<std::uint32_t>(
@@ -97,7 +99,7 @@ class NeighbourGrid {
     }
   }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return (m_cell_start.capacity() + m_items.capacity() + m_cells.capacity() + m_cells_fill.capacity()) * sizeof(std::uint32_t);
+    return (m_cell_start.capacity() + m_items.capacity() + m_cells.capacity() + m_sort_scratch.capacity()) * sizeof(std::uint32_t);
   }
 
  private:
@@ -105,7 +107,7 @@ class NeighbourGrid {
   std::vector<std::uint32_t> m_cell_start;
   std::vector<std::uint32_t> m_items;
   std::vector<std::uint32_t> m_cells;
-  std::vector<std::uint32_t> m_cells_fill;
+  std::vector<std::uint32_t> m_sort_scratch;  ///< the counting sort's histograms
 };
 
 }  // namespace winnow::engine
