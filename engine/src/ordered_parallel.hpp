@@ -82,11 +82,16 @@ void stable_counting_sort(std::size_t count, std::size_t keys, KeyOf key_of, std
 
 /// Per-block buffers of build_rows (kept between rebuilds).
 struct RowBlocks {
-  std::vector<std::vector<std::uint32_t>> entries;
+  /// One block's entries, on a cache line of its own: the threads append to neighbouring
+  /// blocks at once, and vectors side by side would share the line of their end pointers.
+  struct alignas(64) Block {
+    std::vector<std::uint32_t> entries;
+  };
+  std::vector<Block> blocks;
   std::vector<std::size_t> offset;
   [[nodiscard]] std::size_t memory_bytes() const {
-    std::size_t b = offset.capacity() * sizeof(std::size_t) + entries.capacity() * sizeof(std::vector<std::uint32_t>);
-    for (const auto& e : entries) b += e.capacity() * sizeof(std::uint32_t);
+    std::size_t b = offset.capacity() * sizeof(std::size_t) + blocks.capacity() * sizeof(Block);
+    for (const Block& e : blocks) b += e.entries.capacity() * sizeof(std::uint32_t);
     return b;
   }
 };
@@ -104,7 +109,7 @@ void build_rows(std::size_t rows, Row row, std::vector<std::uint32_t>& start, st
       1, std::min<std::size_t>(blocks_per_thread * static_cast<std::size_t>(threads), rows));
   start.resize(rows + 1);
   start[0] = 0;
-  if (blocks.entries.size() < nb) blocks.entries.resize(nb);
+  if (blocks.blocks.size() < nb) blocks.blocks.resize(nb);
   blocks.offset.assign(nb + 1, 0);
   auto row_begin = [&](std::ptrdiff_t b) { return static_cast<std::size_t>(b) * rows / nb; };
   const auto nbi = static_cast<std::ptrdiff_t>(nb);
@@ -113,7 +118,7 @@ void build_rows(std::size_t rows, Row row, std::vector<std::uint32_t>& start, st
     // start[i + 1] holds the block's running count first, its final value below.
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t b = 0; b < nbi; ++b) {
-      std::vector<std::uint32_t>& out = blocks.entries[static_cast<std::size_t>(b)];
+      std::vector<std::uint32_t>& out = blocks.blocks[static_cast<std::size_t>(b)].entries;
       out.clear();
       for (std::size_t i = row_begin(b); i < row_begin(b + 1); ++i) {
         row(i, out);
@@ -122,13 +127,13 @@ void build_rows(std::size_t rows, Row row, std::vector<std::uint32_t>& start, st
     }
 #pragma omp single
     {
-      for (std::size_t b = 0; b < nb; ++b) blocks.offset[b + 1] = blocks.offset[b] + blocks.entries[b].size();
+      for (std::size_t b = 0; b < nb; ++b) blocks.offset[b + 1] = blocks.offset[b] + blocks.blocks[b].entries.size();
       flat.resize(blocks.offset[nb]);
     }
 #pragma omp for schedule(static)
     for (std::ptrdiff_t b = 0; b < nbi; ++b) {
       const auto ub = static_cast<std::size_t>(b);
-      const std::vector<std::uint32_t>& out = blocks.entries[ub];
+      const std::vector<std::uint32_t>& out = blocks.blocks[ub].entries;
       std::copy(out.begin(), out.end(), flat.begin() + static_cast<std::ptrdiff_t>(blocks.offset[ub]));
       const auto offset = static_cast<std::uint32_t>(blocks.offset[ub]);
       for (std::size_t i = row_begin(b); i < row_begin(b + 1); ++i) start[i + 1] += offset;
