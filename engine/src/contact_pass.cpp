@@ -237,7 +237,6 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
   const std::size_t n = sp.size();
   const std::size_t ns = st.segment_count();
   const auto ni = static_cast<std::ptrdiff_t>(n);
-  const auto nsi = static_cast<std::ptrdiff_t>(ns);
   const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const ContactLaw& lw = s.law;
   const LateralPeriod period = s.period;
@@ -472,11 +471,9 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
     }
 
     if (ns > 0) {
-      // 5. segments: walls and bars, and the gather of their pairs, as forces on the two nodes
+      // 5. a segment: walls and bars, and the gather of its pairs, as forces on the two nodes
       //    and a moment about the axis point, which becomes spin torque and node couple.
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
-        const auto seg = static_cast<std::uint32_t>(gg);
+      auto segment_forces = [&](std::uint32_t seg) {
         const std::uint32_t a = st.seg_node[seg];
         Vec3 fa = Vec3::Zero();
         Vec3 fb = Vec3::Zero();
@@ -542,14 +539,16 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
         st.seg_fa[seg] = fa;
         st.seg_fb[seg] = fb;
         st.seg_spin_torque[seg] = axial;
-      }
+      };
 
-      // 6. straws: node forces = gravity + external + contacts + internal springs.
-#pragma omp for schedule(static)
+      // 6. straws, one at a time: its segments (5.), then the node forces = gravity + external +
+      //    contacts + internal springs. (nowait: the end of the parallel region is the barrier.)
+#pragma omp for schedule(static) nowait
       for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
         const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
         const std::uint32_t first = m.first_node;
         const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
+        for (std::uint32_t seg = seg0; seg + 1 < seg0 + m.node_count; ++seg) segment_forces(seg);
         auto body_force = [&](std::uint32_t node) {
           return Vec3(st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node]);
         };

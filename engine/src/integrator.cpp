@@ -18,7 +18,6 @@ double kick_drift(SimulationState& s, double dt_step, bool& ok) {
   const LateralPeriod& period = s.period;
   double max_d2 = 0.0;
   const auto ni = static_cast<std::ptrdiff_t>(sp.size());
-  const auto nni = static_cast<std::ptrdiff_t>(st.node_count());
   const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const double limit = s.min_radius / dt_step;
   const double limit2 = limit * limit;
@@ -26,7 +25,8 @@ double kick_drift(SimulationState& s, double dt_step, bool& ok) {
 #pragma omp parallel num_threads(s.threads) reduction(max : max_d2) reduction(| : bad)
   {
     std::vector<double> scratch;  // per thread, for the torsion solve
-#pragma omp for schedule(static)
+    // (nowait: the straws below touch no sphere.)
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
@@ -37,22 +37,21 @@ double kick_drift(SimulationState& s, double dt_step, bool& ok) {
       const double d2 = period.minimum_image(sp.x[i] - sp.x_at_build[i]).squaredNorm();
       max_d2 = std::max(max_d2, d2);
     }
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
-      const auto j = static_cast<std::size_t>(jj);
-      st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];  // the segment starting here (0 at a last node)
-      if (st.fixed[j]) continue;
-      st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
-      bad |= !(st.v[j].squaredNorm() <= limit2);
-      st.x[j] += dt_step * st.v[j];
-      max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
-    }
-    // Spins (straw.hpp): the twist the drift gave the joints, then the spins through the
-    // torsion springs (implicit); one straw at a time.
-#pragma omp for schedule(static)
+    // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
+    // the joints and the spins through the torsion springs (implicit), which read only the
+    // straw's own nodes: no barrier between the two.
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
       const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
       const std::uint32_t first = m.first_node;
+      for (std::uint32_t j = first; j < first + m.node_count; ++j) {
+        st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];  // the segment starting here (0 at a last node)
+        if (st.fixed[j]) continue;
+        st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+        bad |= !(st.v[j].squaredNorm() <= limit2);
+        st.x[j] += dt_step * st.v[j];
+        max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
+      }
       advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]}, dt_step, scratch);
       for (std::uint32_t j = 0; j + 1 < m.node_count; ++j) {
         const double w = st.spin[first + j];
@@ -83,7 +82,8 @@ bool kick(SimulationState& s, double dt_step) {
       const double r = sp.radius_m[i];
       bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
     }
-#pragma omp for schedule(static)
+    // (nowait: the end of the parallel region waits for every thread anyway.)
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
       const auto j = static_cast<std::size_t>(jj);
       if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];

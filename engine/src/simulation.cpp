@@ -352,6 +352,8 @@ Simulation::NeighbourPairs Simulation::neighbour_pairs(bool brute_force) const {
   return out;
 }
 
+std::uint64_t Simulation::neighbour_rebuild_count() const { return m_state->rebuilds; }
+
 std::size_t Simulation::memory_bytes() const {
   const SimulationState& s = *m_state;
   return s.spheres.memory_bytes() + s.straws.memory_bytes() + s.pairs.memory_bytes() + bytes_of(s.straws.templates);

@@ -26,6 +26,7 @@ struct SimulationState {
   double dt = 0.0;
   double time = 0.0;
   std::uint64_t steps = 0;
+  std::uint64_t rebuilds = 0;  ///< neighbour-list rebuilds so far
   int threads = 1;
   double skin = 0.0;
   double background_damping = 0.0;  ///< drag rate [1/s] on velocities relative to the box
@@ -45,6 +46,7 @@ struct SimulationState {
   void rebuild() {
     pairs.rebuild(spheres, straws, period, skin, threads);
     need_rebuild = false;
+    ++rebuilds;
   }
 };
 

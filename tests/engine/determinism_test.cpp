@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Bit-for-bit repeatability: the same config and thread count give the same trajectory, and
-// (by the per-pair buffer design, simulation.hpp) 1 and 2 threads give the same one too.
+// (by the per-pair buffer design and the ordered parallel rebuild, simulation.hpp) 1, 2 and 3
+// threads give the same one too.
 #include "scenes.hpp"
+
+#include "winnow/experiment/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,6 +92,68 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
   // The grain really landed on the straw (contacts of every kind took place).
   EXPECT_GT(a.grain_on_straw, 0u);
   EXPECT_EQ(a.passed.size(), b.passed.size());
+}
+
+// The default experiment's straw bed (its straw of 8 segments, materials, area density, dt and
+// skin; experiment::initial_scene) in a 0.06 m box with 0.05 m straws, shaken from the first
+// step, so the layers as laid are thrown onto the grating and onto each other at up to
+// A·2πf = 1.1 m/s; then the experiment's grain layer released on top. Every part of the rebuild
+// (binning, the three searches, history carry-over, reverse indices) runs on each thread count
+// over dozens of rebuilds, with contacts of every pair type and histories carried across.
+struct BedTrace {
+  std::vector<Vec3> nodes, node_velocities, spheres;
+  std::vector<double> spins;
+  std::uint64_t rebuilds = 0;
+  std::size_t segment_pairs = 0, grain_on_straw = 0, spheres_released = 0;
+};
+
+BedTrace shaken_bed(int threads, int steps_per_phase) {
+  experiment::ExperimentConfig config = *experiment::preset("default");
+  config.crop.straw_length_m = 0.05;
+  config.settings.box_length_x_m = 0.06;
+  config.settings.box_length_y_m = 0.06;
+  config.settings.threads = threads;
+  SimulationConfig scene = experiment::initial_scene(experiment::validate(config).value());
+  scene.box.oscillation = {config.settings.amplitude_m, config.settings.frequency_hz, 0.0, true};
+  Simulation sim(scene);
+  for (int k = 0; k < steps_per_phase; ++k) sim.step(sim.dt_s());
+  const auto grain = experiment::grain_release(config, sim.highest_straw_point_m(), sim.box_velocity_m_per_s());
+  sim.add_spheres(grain);
+  for (int k = 0; k < steps_per_phase; ++k) sim.step(sim.dt_s());
+  BedTrace t;
+  t.nodes.assign(sim.straw_node_positions().begin(), sim.straw_node_positions().end());
+  t.node_velocities.assign(sim.straw_node_velocities().begin(), sim.straw_node_velocities().end());
+  t.spins.assign(sim.straw_spins().begin(), sim.straw_spins().end());
+  t.spheres.assign(sim.sphere_positions().begin(), sim.sphere_positions().end());
+  t.rebuilds = sim.neighbour_rebuild_count();
+  const auto pairs = sim.neighbour_pairs(false);
+  t.segment_pairs = pairs.segment_segment.size();
+  t.grain_on_straw = pairs.sphere_segment.size();
+  t.spheres_released = grain.size();
+  return t;
+}
+
+TEST(Determinism, StrawBedAndMixtureGiveTheSameBitsOnOneTwoAndThreeThreads) {
+  constexpr int steps = 1500;  // per phase: 12 ms of shaking (dt 8.2 µs), then 12 ms with grain
+  const BedTrace one = shaken_bed(1, steps);
+  // The scene is what the test claims (as written: 270 straws, 2430 nodes, 14 rebuilds, 659
+  // segment pairs, 16 kernels, 7 kernel–segment pairs): a bed of a few hundred straws, many
+  // rebuilds, straw on straw and grain on straw within the skin at the end.
+  EXPECT_GT(one.nodes.size(), 1000u);
+  EXPECT_GT(one.rebuilds, 10u);
+  EXPECT_GT(one.segment_pairs, 500u);
+  EXPECT_GT(one.spheres_released, 10u);
+  EXPECT_GT(one.grain_on_straw, 0u);
+  for (int threads : {2, 3}) {  // 3: blocks of unequal size
+    SCOPED_TRACE(threads);
+    const BedTrace many = shaken_bed(threads, steps);
+    EXPECT_EQ(many.rebuilds, one.rebuilds);
+    EXPECT_TRUE(bitwise_equal(many.nodes, one.nodes));
+    EXPECT_TRUE(bitwise_equal(many.node_velocities, one.node_velocities));
+    EXPECT_TRUE(bitwise_equal(many.spheres, one.spheres));
+    EXPECT_TRUE(many.spins.size() == one.spins.size() &&
+                std::memcmp(many.spins.data(), one.spins.data(), one.spins.size() * sizeof(double)) == 0);
+  }
 }
 
 }  // namespace

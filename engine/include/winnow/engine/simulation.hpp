@@ -20,8 +20,9 @@
 // Determinism: the same config and the same sequence of calls give the same trajectory bit for
 // bit, and the thread count does not change it either: every pair's force is computed into its
 // own slot of a per-pair buffer (in parallel), then each body sums its pairs in the fixed order
-// of the neighbour list; the list build, body removal and reordering are serial. So 1 and 2
-// threads give identical trajectories (tested).
+// of the neighbour list, and the list rebuild (in parallel too) gives the lists of a serial
+// build (pair_lists.hpp); body removal is serial. So 1, 2 or n threads give identical
+// trajectories (tested).
 //
 // Threads: integration.threads OpenMP threads per simulation (num_threads clauses, no global
 // setting). The step has a handful of parallel loops and barriers; on a machine with fewer free
@@ -141,6 +142,9 @@ class Simulation {
   /// Adjacent segments of one straw are excluded in both. Each pair is (smaller id, larger id)
   /// for sphere–sphere and segment–segment; sorted.
   [[nodiscard]] NeighbourPairs neighbour_pairs(bool brute_force) const;
+  /// How many times the neighbour lists have been rebuilt (at construction, when bodies are
+  /// added or leave, and when a body has moved half the skin since the last build).
+  [[nodiscard]] std::uint64_t neighbour_rebuild_count() const;
 
   /// Approximate bytes of engine state in all (positions, velocities, lists, history); divide by
   /// the body count for the figure per body.
