@@ -25,7 +25,9 @@ foreach(_t IN LISTS _winnow_engine_tests)
   add_executable(engine_${_t} ${_t}.cpp)
   target_link_libraries(engine_${_t} PRIVATE winnow::engine winnow::experiment GTest::gtest_main)
   winnow_target_defaults(engine_${_t})
-  gtest_discover_tests(engine_${_t} PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+  # Tests step scenes on 2 and 3 threads (determinism, neighbour): on a CI machine with fewer
+  # free cores than that, spinning OpenMP threads would take 10x longer (bench/RESULTS.md).
+  gtest_discover_tests(engine_${_t} PROPERTIES LABELS "unit" ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
 endforeach()
 
 # The engine is pure computation: no logging, HDF5, DDS or stream I/O includes (STYLE §2).

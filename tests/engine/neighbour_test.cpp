@@ -1,18 +1,25 @@
 // SPDX-License-Identifier: MIT
 // The cell-grid + skin neighbour search against brute force over all pairs, on random scenes of
-// spheres and straws, with walls and with periodic sides (HOOMD's list-vs-brute-force test).
+// spheres and straws, with walls and with periodic sides (HOOMD's list-vs-brute-force test), on
+// 1, 2 and 3 threads (the parallel search); and the grid's parallel binning against a serial
+// stable sort.
 #include "scenes.hpp"
+
+#include "winnow/engine/neighbour_grid.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <numeric>
 #include <numbers>
 #include <random>
 
 namespace winnow::engine {
 namespace {
 
-SimulationConfig random_scene(std::uint64_t seed, LateralBoundary lateral, int spheres, int straws) {
+SimulationConfig random_scene(std::uint64_t seed, LateralBoundary lateral, int spheres, int straws, int threads = 1) {
   SimulationConfig c = test::empty_box(0.12);
+  c.integration.threads = threads;
   c.box.lateral = lateral;
   c.box.grating.enabled = true;
   c.box.height_m = 0.2;
@@ -47,6 +54,10 @@ SimulationConfig random_scene(std::uint64_t seed, LateralBoundary lateral, int s
 void expect_same_pairs(const Simulation& sim) {
   const auto grid = sim.neighbour_pairs(false);
   const auto brute = sim.neighbour_pairs(true);
+  // Every pair once (both lists are sorted; brute force finds each pair once by construction).
+  EXPECT_EQ(std::adjacent_find(grid.sphere_sphere.begin(), grid.sphere_sphere.end()), grid.sphere_sphere.end());
+  EXPECT_EQ(std::adjacent_find(grid.sphere_segment.begin(), grid.sphere_segment.end()), grid.sphere_segment.end());
+  EXPECT_EQ(std::adjacent_find(grid.segment_segment.begin(), grid.segment_segment.end()), grid.segment_segment.end());
   EXPECT_EQ(grid.sphere_sphere, brute.sphere_sphere);
   EXPECT_EQ(grid.sphere_segment, brute.sphere_segment);
   EXPECT_EQ(grid.segment_segment, brute.segment_segment);
@@ -56,28 +67,77 @@ void expect_same_pairs(const Simulation& sim) {
   EXPECT_GT(brute.segment_segment.size(), 2u);
 }
 
+// The search on 1, 2 and 3 threads (3: blocks of rows and of items of unequal size).
+constexpr int thread_counts[] = {1, 2, 3};
+
 TEST(NeighbourSearch, EqualsBruteForceWithWalls) {
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    Simulation sim(random_scene(seed, LateralBoundary::walls, 600, 40));
-    expect_same_pairs(sim);
+  for (int threads : thread_counts) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      SCOPED_TRACE(testing::Message() << "threads " << threads << ", seed " << seed);
+      Simulation sim(random_scene(seed, LateralBoundary::walls, 600, 40, threads));
+      expect_same_pairs(sim);
+    }
   }
 }
 
 TEST(NeighbourSearch, EqualsBruteForcePeriodic) {
-  for (std::uint64_t seed = 11; seed <= 14; ++seed) {
-    Simulation sim(random_scene(seed, LateralBoundary::periodic, 600, 40));
-    expect_same_pairs(sim);
+  for (int threads : thread_counts) {
+    for (std::uint64_t seed = 11; seed <= 14; ++seed) {
+      SCOPED_TRACE(testing::Message() << "threads " << threads << ", seed " << seed);
+      Simulation sim(random_scene(seed, LateralBoundary::periodic, 600, 40, threads));
+      expect_same_pairs(sim);
+    }
   }
 }
 
 TEST(NeighbourSearch, EqualsBruteForceAfterMotion) {
-  SimulationConfig c = random_scene(21, LateralBoundary::periodic, 400, 30);
-  for (auto& m : c.contact.materials) m.youngs_modulus_pa = 1e6;  // soft: the random overlaps stay tame
-  for (SphereSpec& s : c.spheres) s.velocity = Vec3(0.3, -0.2, 0.1);
-  c.integration.dt_s = 0.9 * c.integration.dt_safety_factor * critical_time_step_s(c);
-  Simulation sim(c);
-  while (sim.time_s() < 0.02) sim.step(c.integration.dt_s);  // bodies cross the periodic sides
-  expect_same_pairs(sim);
+  for (int threads : {1, 2}) {  // (3 threads over many steps: the straw bed of determinism_test)
+    SCOPED_TRACE(threads);
+    SimulationConfig c = random_scene(21, LateralBoundary::periodic, 400, 30, threads);
+    for (auto& m : c.contact.materials) m.youngs_modulus_pa = 1e6;  // soft: the random overlaps stay tame
+    for (SphereSpec& s : c.spheres) s.velocity = Vec3(0.3, -0.2, 0.1);
+    c.integration.dt_s = 0.9 * c.integration.dt_safety_factor * critical_time_step_s(c);
+    Simulation sim(c);
+    while (sim.time_s() < 0.02) sim.step(c.integration.dt_s);  // bodies cross the periodic sides
+    EXPECT_GT(sim.neighbour_rebuild_count(), 5u);  // the lists of the step were rebuilt as the bodies moved
+    expect_same_pairs(sim);
+  }
+}
+
+// The grid's binning (a stable counting sort in parallel blocks) lists each cell's items in
+// ascending order, the cells in order: the result of a serial stable sort by cell, for any
+// thread count, with cells left empty, crowded cells and fewer items than threads.
+TEST(NeighbourGrid, BinningEqualsAStableSortByCellOnAnyThreadCount) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t count : {0u, 1u, 2u, 7u, 1000u, 20000u}) {
+    std::vector<Eigen::Vector3d> points(count);
+    for (auto& p : points) {
+      // Half the points in one corner cell: crowded cells beside empty ones.
+      p = u(rng) < 0.5 ? Eigen::Vector3d(0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng))
+                       : Eigen::Vector3d(u(rng), u(rng), u(rng));
+    }
+    NeighbourGrid reference_grid;
+    reference_grid.setup(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {false, false, false}, 0.05, 100000);
+    std::vector<std::uint32_t> expected(count);
+    std::iota(expected.begin(), expected.end(), 0u);
+    std::stable_sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return reference_grid.cell_of(points[a]) < reference_grid.cell_of(points[b]);
+    });
+    for (int threads : {1, 2, 3, 5}) {
+      SCOPED_TRACE(testing::Message() << count << " points, threads " << threads);
+      NeighbourGrid grid;
+      grid.setup(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), {false, false, false}, 0.05, 100000);
+      grid.bin(points.data(), count, threads);
+      EXPECT_EQ(grid.items(), expected);
+      ASSERT_EQ(grid.cell_count(), 20u * 20u * 20u);
+      EXPECT_EQ(grid.begin(0), 0u);
+      EXPECT_EQ(grid.end(static_cast<std::uint32_t>(grid.cell_count() - 1)), count);
+      for (std::uint32_t cell = 0; cell < grid.cell_count(); ++cell) {
+        for (std::uint32_t k = grid.begin(cell); k < grid.end(cell); ++k) ASSERT_EQ(grid.cell_of(points[grid.items()[k]]), cell);
+      }
+    }
+  }
 }
 
 TEST(NeighbourSearch, AdjacentSegmentsOfAStrawAreNeverPaired) {
