@@ -94,17 +94,18 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
   EXPECT_EQ(a.passed.size(), b.passed.size());
 }
 
-// The default experiment's straw bed (its straw of 8 segments, materials, area density, dt and
-// skin; experiment::initial_scene) in a 0.06 m box with 0.05 m straws, shaken from the first
-// step, so the layers as laid are thrown onto the grating and onto each other at up to
-// A·2πf = 1.1 m/s; then the experiment's grain layer released on top. Every part of the rebuild
+// The default experiment's straw (8 segments, its materials, dt and skin; taken from
+// experiment::initial_scene) as a dense bed: 0.05 m straws in crossed layers in a 0.06 m grating
+// box, each layer pressed 2 % of a diameter into the one below, so that from the first step
+// every segment touches several others (force sums whose order matters to the bit) and the floor;
+// shaken, then the experiment's grain layer released on top. Every part of the rebuild
 // (binning, the three searches, history carry-over, reverse indices) runs on each thread count
-// over dozens of rebuilds, with contacts of every pair type and histories carried across.
+// over many rebuilds, with contacts of every pair type and histories carried across.
 struct BedTrace {
   std::vector<Vec3> nodes, node_velocities, spheres;
   std::vector<double> spins;
   std::uint64_t rebuilds = 0;
-  std::size_t segment_pairs = 0, grain_on_straw = 0, spheres_released = 0;
+  std::size_t straws = 0, segment_pairs = 0, grain_on_straw = 0, spheres_released = 0;
 };
 
 BedTrace shaken_bed(int threads, int steps_per_phase) {
@@ -114,6 +115,22 @@ BedTrace shaken_bed(int threads, int steps_per_phase) {
   config.settings.box_length_y_m = 0.06;
   config.settings.threads = threads;
   SimulationConfig scene = experiment::initial_scene(experiment::validate(config).value());
+  const StrawProperties straw = scene.straws.at(0).properties;
+  const double d = 2.0 * straw.outer_radius_m;
+  const double length = config.crop.straw_length_m;
+  const double side = config.settings.box_length_x_m;
+  scene.straws.clear();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int layer = 0; layer < 6; ++layer) {
+    const double z = 0.5 * d + layer * 0.98 * d;
+    for (double across = 0.6 * d; across < side - 0.6 * d; across += 1.25 * d) {
+      const double along = 0.1 * d + (side - length - 0.2 * d) * u(rng);  // staggered ends
+      const Vec3 start = layer % 2 == 0 ? Vec3(along, across, z) : Vec3(across, along, z);
+      const Vec3 dir = layer % 2 == 0 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+      scene.straws.push_back(test::straight_straw(start, dir, length, config.crop.straw_segments, straw));
+    }
+  }
   scene.box.oscillation = {config.settings.amplitude_m, config.settings.frequency_hz, 0.0, true};
   Simulation sim(scene);
   for (int k = 0; k < steps_per_phase; ++k) sim.step(sim.dt_s());
@@ -126,6 +143,7 @@ BedTrace shaken_bed(int threads, int steps_per_phase) {
   t.spins.assign(sim.straw_spins().begin(), sim.straw_spins().end());
   t.spheres.assign(sim.sphere_positions().begin(), sim.sphere_positions().end());
   t.rebuilds = sim.neighbour_rebuild_count();
+  t.straws = sim.straw_count();
   const auto pairs = sim.neighbour_pairs(false);
   t.segment_pairs = pairs.segment_segment.size();
   t.grain_on_straw = pairs.sphere_segment.size();
@@ -136,12 +154,12 @@ BedTrace shaken_bed(int threads, int steps_per_phase) {
 TEST(Determinism, StrawBedAndMixtureGiveTheSameBitsOnOneTwoAndThreeThreads) {
   constexpr int steps = 1500;  // per phase: 12 ms of shaking (dt 8.2 µs), then 12 ms with grain
   const BedTrace one = shaken_bed(1, steps);
-  // The scene is what the test claims (as written: 270 straws, 2430 nodes, 14 rebuilds, 659
-  // segment pairs, 16 kernels, 7 kernel–segment pairs): a bed of a few hundred straws, many
-  // rebuilds, straw on straw and grain on straw within the skin at the end.
-  EXPECT_GT(one.nodes.size(), 1000u);
-  EXPECT_GT(one.rebuilds, 10u);
-  EXPECT_GT(one.segment_pairs, 500u);
+  // The scene is what the test claims (as written: 72 straws, 648 nodes, 261 rebuilds, 417
+  // segment pairs within the skin, 16 kernels, 6 kernel–segment pairs at the end): many
+  // rebuilds, straw on straw and grain on straw.
+  EXPECT_EQ(one.straws, 72u);
+  EXPECT_GT(one.rebuilds, 100u);
+  EXPECT_GT(one.segment_pairs, 300u);
   EXPECT_GT(one.spheres_released, 10u);
   EXPECT_GT(one.grain_on_straw, 0u);
   for (int threads : {2, 3}) {  // 3: blocks of unequal size
