@@ -15,6 +15,12 @@ target_link_libraries(winnow-bench PRIVATE winnow::engine winnow::experiment CLI
 target_compile_definitions(winnow-bench PRIVATE WINNOW_BENCH_INPUTS_DIR="${WINNOW_BENCH_INPUTS_DIR}")
 winnow_target_defaults(winnow-bench)
 
+# The CPU time of each engine thread over the timed steps of (b) or (c): the split of the work
+# between threads, which a loaded machine disturbs less than a two-thread wall time.
+add_executable(winnow-thread-balance src/thread_balance.cpp)
+target_link_libraries(winnow-thread-balance PRIVATE winnow::engine winnow::experiment CLI11::CLI11)
+winnow_target_defaults(winnow-thread-balance)
+
 # A smoke run of every workload (seconds on one core: N = 5000 for 2000 steps, a 0.2 m straw box
 # for 1000 steps, no settling). One thread only: two OpenMP threads on a loaded 2-core CI machine
 # spin at barriers and take ~10x longer (bench/RESULTS.md).

@@ -40,7 +40,7 @@ double kick_drift(SimulationState& s, double dt_step, bool& ok) {
     // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
     // the joints and the spins through the torsion springs (implicit), which read only the
     // straw's own nodes: no barrier between the two.
-#pragma omp for schedule(static) nowait
+#pragma omp for schedule(static, straw_chunk) nowait
     for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
       const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
       const std::uint32_t first = m.first_node;
@@ -68,7 +68,7 @@ bool kick(SimulationState& s, double dt_step) {
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
   const auto ni = static_cast<std::ptrdiff_t>(sp.size());
-  const auto nni = static_cast<std::ptrdiff_t>(st.node_count());
+  const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const double limit = s.min_radius / dt_step;
   const double limit2 = limit * limit;
   int bad = 0;
@@ -82,13 +82,16 @@ bool kick(SimulationState& s, double dt_step) {
       const double r = sp.radius_m[i];
       bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
     }
-    // (nowait: the end of the parallel region waits for every thread anyway.)
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t jj = 0; jj < nni; ++jj) {
-      const auto j = static_cast<std::size_t>(jj);
-      if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
-      st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];
-      bad |= !(st.v[j].squaredNorm() <= limit2);
+    // Straws in the chunks of the other straw loops (simulation_state.hpp). (nowait: the end of
+    // the parallel region waits for every thread anyway.)
+#pragma omp for schedule(static, straw_chunk) nowait
+    for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
+      const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
+      for (std::uint32_t j = m.first_node; j < m.first_node + m.node_count; ++j) {
+        if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+        st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];
+        bad |= !(st.v[j].squaredNorm() <= limit2);
+      }
     }
   }
   return bad == 0;

@@ -18,6 +18,15 @@
 
 namespace winnow::engine {
 
+// Work sharing of the straw loops (kick_drift, compute_forces, kick): straws go to the threads
+// round-robin in chunks of `straw_chunk` (schedule(static, straw_chunk)), segment pairs in chunks
+// of `segment_pair_chunk`. The fill lays straws from the floor up and the pair list follows the
+// straws, so halves would give one thread the bed's floor and bar contacts; the same chunks in
+// every straw loop keep a straw's nodes with one thread from loop to loop. Each item writes only
+// its own slots, so the chunking does not change a bit of the result.
+inline constexpr int straw_chunk = 16;
+inline constexpr int segment_pair_chunk = 256;
+
 struct SimulationState {
   SimulationConfig config;
   ContactLaw law;
