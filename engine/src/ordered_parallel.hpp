@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Two parallel building blocks of the neighbour-list rebuild whose result does not depend on the
-// thread count (simulation.hpp, "Determinism"): each thread works on a contiguous block of the
-// input and the blocks' results are joined in block order, so 1, 2 or n threads write the very
-// array the serial loop writes. One code path: one thread is one block.
+// thread count (simulation.hpp, "Determinism"): the input is cut into contiguous blocks, the
+// threads work on whole blocks, and the blocks' results are joined in block order, so 1, 2 or n
+// threads write the very array the serial loop writes. One code path: one thread runs every block.
 //
 // - stable_counting_sort: the items 0..count−1 sorted by an integer key, stable (ascending item
 //   order within a key), as start/index arrays; a histogram per block, one prefix sum over
 //   (key, block) in key-major order, then each block scatters its items (the parallel radix
 //   sort's counting pass; e.g. Satish, Harris & Garland 2009, "Designing efficient sorting
-//   algorithms for manycore GPUs", §4).
+//   algorithms for manycore GPUs", IPDPS).
 // - build_rows: a row list (start/flat, the layout of the neighbour lists) whose rows are found
 //   independently: blocks of rows into per-block buffers (dynamic schedule: a dense block does
 //   not hold up the others), then the buffers concatenated in row order.
