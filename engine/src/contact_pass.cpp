@@ -172,28 +172,27 @@ void hand_over_sphere_row(PairLists& pl, const StrawStore& st, std::uint32_t beg
   }
 }
 
-/// Segment–segment pairs (`pl.gg_contact` their contacts this step): the neighbours of (a, b) at
-/// a joint are (a ± 1, b) and (a, b ± 1), all in the list's order (segment_side_holds), so the
-/// carried history needs no change of sign.
-void hand_over_segment_pairs(PairLists& pl, const StrawStore& st) {
-  const std::size_t nq = pl.gg_a.size();
+/// Segment–segment pair p (`pl.gg_contact` the pairs' contacts this step): the neighbours of
+/// (a, b) at a joint are (a ± 1, b) and (a, b ± 1), all in the list's order
+/// (segment_side_holds), so the carried history needs no change of sign. Only a pair that holds
+/// its contact is written and only one that leaves it to a neighbour is read, so the pairs can
+/// be handed over in parallel, in any order, with the same result.
+void hand_over_segment_pair(PairLists& pl, const StrawStore& st, std::size_t p) {
+  if (pl.gg_contact[p].hold != JointHold::here || pl.gg_active[p]) return;
   const auto ns = static_cast<std::int64_t>(st.segment_count());
-  for (std::size_t p = 0; p < nq; ++p) {
-    if (pl.gg_contact[p].hold != JointHold::here || pl.gg_active[p]) continue;
-    const std::int64_t a = pl.gg_a[p], b = pl.gg_b[p];
-    const std::int64_t neighbours[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
-    for (const auto& gh : neighbours) {
-      const std::int64_t g = gh[0], h = gh[1];
-      if (g < 0 || h >= ns || g >= h) continue;
-      const auto ug = static_cast<std::uint32_t>(g), uh = static_cast<std::uint32_t>(h);
-      if (st.seg_straw[ug] != st.seg_straw[a] || st.seg_straw[uh] != st.seg_straw[b] || st.adjacent(ug, uh)) continue;
-      const std::int64_t q = pl.segment_pair_index(ug, uh);
-      if (q < 0) continue;
-      const auto uq = static_cast<std::size_t>(q);
-      if (!pl.gg_active[uq] || pl.gg_contact[uq].hold != JointHold::neighbour) continue;
-      pl.gg_shear[p] = pl.gg_shear[uq];
-      break;
-    }
+  const std::int64_t a = pl.gg_a[p], b = pl.gg_b[p];
+  const std::int64_t neighbours[4][2] = {{a - 1, b}, {a + 1, b}, {a, b - 1}, {a, b + 1}};
+  for (const auto& gh : neighbours) {
+    const std::int64_t g = gh[0], h = gh[1];
+    if (g < 0 || h >= ns || g >= h) continue;
+    const auto ug = static_cast<std::uint32_t>(g), uh = static_cast<std::uint32_t>(h);
+    if (st.seg_straw[ug] != st.seg_straw[a] || st.seg_straw[uh] != st.seg_straw[b] || st.adjacent(ug, uh)) continue;
+    const std::int64_t q = pl.segment_pair_index(ug, uh);
+    if (q < 0) continue;
+    const auto uq = static_cast<std::size_t>(q);
+    if (!pl.gg_active[uq] || pl.gg_contact[uq].hold != JointHold::neighbour) continue;
+    pl.gg_shear[p] = pl.gg_shear[uq];
+    return;
   }
 }
 
@@ -238,7 +237,6 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
   const std::size_t n = sp.size();
   const std::size_t ns = st.segment_count();
   const auto ni = static_cast<std::ptrdiff_t>(n);
-  const auto nsi = static_cast<std::ptrdiff_t>(ns);
   const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const ContactLaw& lw = s.law;
   const LateralPeriod period = s.period;
@@ -364,17 +362,17 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
         }
       }
 
-      // 3. segment–segment pairs: every pair's contact first, then (one thread; the neighbours
-      //    of a pair lie anywhere in the list) the hand-over at joints, then the forces.
+      // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
+      //    lie anywhere in the list) the hand-over at joints, then the forces.
       const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, segment_pair_chunk)
       for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
         const auto p = static_cast<std::size_t>(pp);
         segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
       }
-#pragma omp single
-      hand_over_segment_pairs(pl, st);
-#pragma omp for schedule(static) nowait
+#pragma omp for schedule(static, segment_pair_chunk)
+      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
+#pragma omp for schedule(static, segment_pair_chunk) nowait
       for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
         const auto p = static_cast<std::size_t>(pp);
         const std::uint32_t sa = pl.gg_a[p], sb = pl.gg_b[p];
@@ -473,11 +471,9 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
     }
 
     if (ns > 0) {
-      // 5. segments: walls and bars, and the gather of their pairs, as forces on the two nodes
+      // 5. a segment: walls and bars, and the gather of its pairs, as forces on the two nodes
       //    and a moment about the axis point, which becomes spin torque and node couple.
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
-        const auto seg = static_cast<std::uint32_t>(gg);
+      auto segment_forces = [&](std::uint32_t seg) {
         const std::uint32_t a = st.seg_node[seg];
         Vec3 fa = Vec3::Zero();
         Vec3 fb = Vec3::Zero();
@@ -543,14 +539,16 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
         st.seg_fa[seg] = fa;
         st.seg_fb[seg] = fb;
         st.seg_spin_torque[seg] = axial;
-      }
+      };
 
-      // 6. straws: node forces = gravity + external + contacts + internal springs.
-#pragma omp for schedule(static)
+      // 6. straws, one at a time: its segments (5.), then the node forces = gravity + external +
+      //    contacts + internal springs. (nowait: the end of the parallel region is the barrier.)
+#pragma omp for schedule(static, straw_chunk) nowait
       for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
         const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
         const std::uint32_t first = m.first_node;
         const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
+        for (std::uint32_t seg = seg0; seg + 1 < seg0 + m.node_count; ++seg) segment_forces(seg);
         auto body_force = [&](std::uint32_t node) {
           return Vec3(st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node]);
         };

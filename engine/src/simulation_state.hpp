@@ -18,6 +18,15 @@
 
 namespace winnow::engine {
 
+// Work sharing of the straw loops (kick_drift, compute_forces, kick): straws go to the threads
+// round-robin in chunks of `straw_chunk` (schedule(static, straw_chunk)), segment pairs in chunks
+// of `segment_pair_chunk`. The fill lays straws from the floor up and the pair list follows the
+// straws, so halves would give one thread the bed's floor and bar contacts; the same chunks in
+// every straw loop keep a straw's nodes with one thread from loop to loop. Each item writes only
+// its own slots, so the chunking does not change a bit of the result.
+inline constexpr int straw_chunk = 16;
+inline constexpr int segment_pair_chunk = 256;
+
 struct SimulationState {
   SimulationConfig config;
   ContactLaw law;
@@ -26,6 +35,7 @@ struct SimulationState {
   double dt = 0.0;
   double time = 0.0;
   std::uint64_t steps = 0;
+  std::uint64_t rebuilds = 0;  ///< neighbour-list rebuilds so far
   int threads = 1;
   double skin = 0.0;
   double background_damping = 0.0;  ///< drag rate [1/s] on velocities relative to the box
@@ -43,8 +53,9 @@ struct SimulationState {
     return config.gravity_m_per_s2 - Vec3(0.0, 0.0, box.acceleration_m_per_s2(t));
   }
   void rebuild() {
-    pairs.rebuild(spheres, straws, period, skin);
+    pairs.rebuild(spheres, straws, period, skin, threads);
     need_rebuild = false;
+    ++rebuilds;
   }
 };
 
