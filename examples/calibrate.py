@@ -38,15 +38,23 @@ def read_curve(path):
     return np.array(t), np.array(s)
 
 
-def rmse_of(r, crop, t_meas, s_meas):
-    """RMSE of one eval answer's curve against the measured one; 1.0 (the worst RMSE a fraction can
-    have) for a set the server rejected or a job that failed, so the optimiser moves away from it."""
+def curve_at(r, crop, t_meas):
+    """One eval answer's curve at the measured times (held at its last value beyond its end), or
+    None for a set the server rejected or a job that failed."""
     if "error" in r or r.get("state") != "done":
         print(f"rejected {crop}: {r.get('error') or r.get('reason') or r.get('state')}", file=sys.stderr)
+        return None
+    return np.interp(t_meas, np.array(r["curve"]["t_s"]), np.array(r["curve"]["S"]))
+
+
+def rmse_of(answers, crop, t_meas, s_meas):
+    """RMSE of the mean of the answers' curves (one per seed) against the measured one; 1.0 (the
+    worst RMSE a fraction can have) when any of them was rejected or failed, so the optimiser
+    moves away from the set."""
+    curves = [curve_at(r, crop, t_meas) for r in (answers if isinstance(answers, list) else [answers])]
+    if any(c is None for c in curves):
         return 1.0
-    t_sim = np.array(r["curve"]["t_s"])
-    s_sim = np.array(r["curve"]["S"])
-    return float(np.sqrt(np.mean((np.interp(t_meas, t_sim, s_sim) - s_meas) ** 2)))
+    return float(np.sqrt(np.mean((np.mean(curves, axis=0) - s_meas) ** 2)))
 
 
 def add_server_arguments(p):
@@ -56,6 +64,10 @@ def add_server_arguments(p):
     p.add_argument("--winnow", default="build/release/client/winnow")
     p.add_argument("--winnow-run", default="build/release/runner/winnow-run", help="reads the preset's values")
     p.add_argument("--domain", type=int, default=0)
+    p.add_argument("--seeds", type=int, default=1,
+                   help="seeds per evaluation (1, 2, …): the objective is the RMSE of their mean curve. A DEM "
+                        "curve of a few dozen kernels is a rugged function of the crop (a 0.2 %% change of a "
+                        "friction can move the RMSE by 0.1); its seed mean is smoother")
 
 
 class Evaluator:
@@ -78,9 +90,19 @@ class Evaluator:
             raise RuntimeError("winnow eval ended; is a winnowd running on this domain?")
         return json.loads(line)
 
-    def __call__(self, crop):
-        self.send(crop)
-        return self.receive()
+    def send_set(self, crop, seeds=1):
+        """Submits `crop` as one job, or as one job per seed 1…seeds (whole job documents)."""
+        if seeds == 1:
+            return self.send(crop)
+        for seed in range(1, seeds + 1):
+            self.send({"crop": crop, "settings": {"seed": seed}})
+
+    def receive_set(self, seeds=1):
+        return [self.receive() for _ in range(seeds)]
+
+    def __call__(self, crop, seeds=1):
+        self.send_set(crop, seeds)
+        return self.receive_set(seeds)
 
     def close(self):
         self.proc.stdin.close()
@@ -101,14 +123,14 @@ def main():
     preset = json.loads(subprocess.check_output(
         [args.winnow_run, "--print-preset", args.preset], text=True))["crop"]
     start = args.start or [preset[name] for name in args.fit]
-    evaluate = Evaluator(args.winnow, args.preset, args.settings, args.domain)
+    evaluate = Evaluator(args.winnow, args.preset, args.settings, args.domain, args.seeds)
     history = []
 
     def objective(x):
         crop = {name: float(math.exp(v)) for name, v in zip(args.fit, x)}
-        r = evaluate(crop)
-        rmse = rmse_of(r, crop, t_meas, s_meas)
-        t80 = (r.get("fit") or {}).get("t80_raw_s")  # the fit object (README "The fit object")
+        answers = evaluate(crop, args.seeds)
+        rmse = rmse_of(answers, crop, t_meas, s_meas)
+        t80 = (answers[0].get("fit") or {}).get("t80_raw_s")  # seed 1's fit object (README "The fit object")
         history.append((rmse, crop, t80))
         print(json.dumps({"eval": len(history), "rmse": rmse, "t80_raw_s": t80, "crop": crop}))
         return rmse

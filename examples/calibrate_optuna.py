@@ -59,18 +59,18 @@ def main():
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(direction="minimize", sampler=optuna.samplers.TPESampler(seed=args.seed))
-    evaluate = Evaluator(args.winnow, args.preset, args.settings, args.domain, args.parallel)
+    evaluate = Evaluator(args.winnow, args.preset, args.settings, args.domain, args.parallel * args.seeds)
     done = 0
     try:
         while done < args.trials:
             batch = [study.ask() for _ in range(min(args.parallel, args.trials - done))]
             crops = [{name: trial.suggest_float(name, *bounds[name], log=True) for name in args.fit} for trial in batch]
             for crop in crops:
-                evaluate.send(crop)
+                evaluate.send_set(crop, args.seeds)
             for trial, crop in zip(batch, crops):
-                r = evaluate.receive()
-                rmse = rmse_of(r, crop, t_meas, s_meas)
-                t80 = (r.get("fit") or {}).get("t80_raw_s")
+                answers = evaluate.receive_set(args.seeds)
+                rmse = rmse_of(answers, crop, t_meas, s_meas)
+                t80 = (answers[0].get("fit") or {}).get("t80_raw_s")
                 trial.set_user_attr("t80_raw_s", t80)
                 study.tell(trial, rmse)
                 done += 1
