@@ -13,7 +13,9 @@ client --timeout 20 crop-set "$WINNOW_SOURCE_DIR/examples/jobs/short-straw-set.j
 #    settling cap, agitation and separation; the default's would be 2 + 2 + 10 s).
 client --timeout 20 submit --crop-set short-straw 2>"$work/set.err" >"$work/set.id" || fail "submit on the crop set: $(cat "$work/set.err")"
 cat "$work/set.err" >&2
-grep -q "queued on s1: preset small, " "$work/set.err" || fail "the acceptance does not say preset small"
+# queued or running: the client reads the job's newest status, and an idle worker may have
+# started it before the client's reader matched (the plan is in both).
+grep -Eq "(queued|running) on s1: preset small, " "$work/set.err" || fail "the acceptance does not say preset small"
 simulated=$(grep -o "), [0-9.e+]* s simulated" "$work/set.err" | grep -o "[0-9.e+]* s" | head -1)
 /usr/bin/python3 -c "import sys; t = float(sys.argv[1].split()[0]); assert 5.4 <= t < 6.5, t" "$simulated" \
   || fail "simulated $simulated: not the small preset's 5.4 s plus the taps"
