@@ -26,7 +26,21 @@ stop_all() {
   for p in "${servers[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
   for p in "${servers[@]}"; do wait "$p" 2>/dev/null || true; done
 }
-trap stop_all EXIT
+# A sanitizer's report in a server (or a client whose output went to a file) fails the test: a
+# server that reports a race under the tsan preset may go on serving, and its stderr is only in
+# $work/NAME.out. Run after the servers have stopped (their last reports are written at exit).
+sanitizer_reports() {
+  local rc=$? found
+  stop_all
+  found=$(grep -rl -e 'WARNING: ThreadSanitizer' "$work" --include='*.out' --include='*.err' --include='*.txt' 2>/dev/null || true)
+  if [[ -n $found ]]; then
+    for f in $found; do echo "--- ThreadSanitizer report in $f" >&2; sed -n '/WARNING: ThreadSanitizer/,/^SUMMARY/p' "$f" | head -60 >&2; done
+    echo "FAIL: ThreadSanitizer reports in $(echo "$found" | wc -l) file(s)" >&2
+    exit 1
+  fi
+  exit "$rc"
+}
+trap sanitizer_reports EXIT
 
 client() { "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "$@"; }
 
