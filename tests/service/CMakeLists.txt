@@ -24,6 +24,20 @@ set_tests_properties(service_job_state PROPERTIES LABELS "service" TIMEOUT 30)
 add_library(winnow_fault_shim SHARED fault_shim.c)
 target_link_libraries(winnow_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 
+# How much slower than the release build these processes run: the tests' waits for an answer
+# (common.sh's wait_state, wait_log and client --timeout, service_probe's deadlines) and their
+# ctest timeouts are multiplied by it. ThreadSanitizer makes the servers and clients 5–15× slower
+# (tiny jobs, DDS discovery, a burst of 10 MB strings): the tsan preset's build uses 8. The server's
+# own timings (leases, claim_settle_s, drain_timeout_s) are not scaled: those are what is tested.
+if(WINNOW_SANITIZE_THREAD)
+  set(WINNOW_TEST_TIME_SCALE 8 CACHE STRING "service tests: factor on their waits and timeouts")
+else()
+  set(WINNOW_TEST_TIME_SCALE 1 CACHE STRING "service tests: factor on their waits and timeouts")
+endif()
+math(EXPR _timeout "300 * ${WINNOW_TEST_TIME_SCALE}")
+math(EXPR _soak_timeout "900 * ${WINNOW_TEST_TIME_SCALE}")
+math(EXPR _ledger_timeout "120 * ${WINNOW_TEST_TIME_SCALE}")
+
 set(_service_tests
   roundtrip:101
   cancel:102
@@ -73,12 +87,12 @@ foreach(entry ${_service_tests})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh)
   set_tests_properties(service_${name} PROPERTIES
     LABELS "service"
-    TIMEOUT 300
-    ENVIRONMENT "WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+    TIMEOUT ${_timeout}
+    ENVIRONMENT "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
 # The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
-set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT 900)
+set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT ${_soak_timeout})
 
 # The job ledger and the workers, white-box, over a real journal and loopback DDS (issue 10,
 # defect 6: the cancel race). Its own domain id.
@@ -89,5 +103,5 @@ target_link_libraries(job_ledger_test PRIVATE winnow::server winnow::idl winnow:
 target_compile_definitions(job_ledger_test PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 winnow_target_defaults(job_ledger_test)
 add_test(NAME service_job_ledger COMMAND job_ledger_test)
-set_tests_properties(service_job_ledger PROPERTIES LABELS "service" TIMEOUT 120
+set_tests_properties(service_job_ledger PROPERTIES LABELS "service" TIMEOUT ${_ledger_timeout}
   ENVIRONMENT "WINNOW_TEST_DOMAIN=133;CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")

@@ -334,7 +334,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
     }
     return true;
   };
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  const auto deadline = std::chrono::steady_clock::now() + scaled(std::chrono::seconds(120));
   while (!answered() && std::chrono::steady_clock::now() < deadline) take(std::chrono::milliseconds(200));
   // A moment more: a second final state (a conflict) would arrive now.
   for (int k = 0; k < 5; ++k) take(std::chrono::milliseconds(200));
@@ -385,6 +385,12 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   const bool ok = with_final == static_cast<long>(request_ids.size()) && conflicting == 0 && ran_twice == 0 &&
                   request_ids.size() == static_cast<std::size_t>(requests_sent);
   return ok ? 0 : 1;
+}
+
+std::chrono::milliseconds scaled(std::chrono::milliseconds base) {
+  const char* text = std::getenv("WINNOW_TEST_TIME_SCALE");
+  const double scale = text != nullptr ? std::atof(text) : 1.0;
+  return scale > 1.0 ? std::chrono::milliseconds(static_cast<long>(static_cast<double>(base.count()) * scale)) : base;
 }
 
 }  // namespace winnow::probe

@@ -42,11 +42,25 @@ sanitizer_reports() {
 }
 trap sanitizer_reports EXIT
 
-client() { "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "$@"; }
+# The factor on the waits below and on `client --timeout` (tests/service/CMakeLists.txt: 1, or 8
+# under the tsan preset, whose processes run 5–15× slower). scaled N → N × the factor, rounded up.
+time_scale=${WINNOW_TEST_TIME_SCALE:-1}
+scaled() { awk -v t="$1" -v k="$time_scale" 'BEGIN { v = t * k; printf "%d\n", (v == int(v)) ? v : int(v) + 1 }'; }
+
+client() {
+  local args=() a prev=""
+  for a in "$@"; do
+    [[ $prev == --timeout && $time_scale != 1 ]] && a=$(scaled "$a")
+    args+=("$a")
+    prev=$a
+  done
+  "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${args[@]}"
+}
 
 # wait_state ID STATE [timeout s]
 wait_state() {
-  local id=$1 want=$2 timeout=${3:-60} start=$SECONDS state=""
+  local id=$1 want=$2 timeout start=$SECONDS state=""
+  timeout=$(scaled "${3:-60}")
   while ((SECONDS - start < timeout)); do
     state=$(client --timeout 5 status "$id" --json 2>/dev/null | jq -r .state || true)
     [[ $state == "$want" ]] && return 0
@@ -65,7 +79,8 @@ short_lease() {
 }
 # wait_log FILE PATTERN COUNT [timeout s]: until grep -c PATTERN FILE ≥ COUNT
 wait_log() {
-  local file=$1 pattern=$2 want=$3 timeout=${4:-30} start=$SECONDS
+  local file=$1 pattern=$2 want=$3 timeout start=$SECONDS
+  timeout=$(scaled "${4:-30}")
   while ((SECONDS - start < timeout)); do
     local n
     n=$(grep -c -- "$pattern" "$file" 2>/dev/null) || true

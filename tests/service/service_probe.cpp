@@ -151,7 +151,7 @@ int burst(std::uint32_t domain, int count, int good) {
   waitset.attach(ready.handle(), 1);
   const auto start = std::chrono::steady_clock::now();
   while (writer.matched_readers() == 0) {
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
+    if (std::chrono::steady_clock::now() - start > winnow::probe::scaled(std::chrono::seconds(10))) {
       std::cerr << "no server\n";
       return 3;
     }
@@ -213,7 +213,7 @@ int burst(std::uint32_t domain, int count, int good) {
   }
   const double submit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::map<std::string, json> seen;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  const auto deadline = std::chrono::steady_clock::now() + winnow::probe::scaled(std::chrono::seconds(240));
   auto settled = [&] {
     for (const auto& [id, state] : expected) {
       auto it = seen.find(id);
@@ -282,7 +282,7 @@ int utf8(std::uint32_t domain) {
   waitset.attach(ready.handle(), 1);
   const auto start = std::chrono::steady_clock::now();
   while (requests.matched_readers() == 0 || sets.matched_readers() == 0 || cancels.matched_readers() == 0) {
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
+    if (std::chrono::steady_clock::now() - start > winnow::probe::scaled(std::chrono::seconds(10))) {
       std::cerr << "no server\n";
       return 3;
     }
@@ -395,7 +395,7 @@ int utf8(std::uint32_t domain) {
       if (info.valid_data) seen[std::string(msg::text(st.job_id))] = msg::to_json(st);
     });
   };
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + winnow::probe::scaled(std::chrono::seconds(60));
   while (!seen.contains("utf8-cancelled") && std::chrono::steady_clock::now() < deadline) take();
   {
     winnow::dds::Sample<msg::JobCancel> c;
@@ -459,7 +459,7 @@ int cancel_early(std::uint32_t domain, int count, const std::string& prefix) {
   waitset.attach(ready.handle(), 1);
   const auto start = std::chrono::steady_clock::now();
   while (requests.matched_readers() == 0 || cancels.matched_readers() == 0) {
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
+    if (std::chrono::steady_clock::now() - start > winnow::probe::scaled(std::chrono::seconds(10))) {
       std::cerr << "no server\n";
       return 3;
     }
@@ -488,7 +488,7 @@ int cancel_early(std::uint32_t domain, int count, const std::string& prefix) {
     // One pair at a time, each a few ms after the last: the server's workers are idle at each.
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + winnow::probe::scaled(std::chrono::seconds(60));
   const auto final_count = [&] {
     int n = 0;
     for (const auto& [id, state] : state_of) n += (state == "cancelled" || state == "done" || state == "failed" || state == "rejected");
