@@ -9,6 +9,13 @@ target_compile_definitions(server_mapping_tests PRIVATE WINNOW_SOURCE_DIR="${PRO
 winnow_target_defaults(server_mapping_tests)
 gtest_discover_tests(server_mapping_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
+# The one HDF5 thread's hand-over of values and exceptions (archive_thread.hpp); under the tsan
+# preset, that an exception is never freed on the archive thread after the waiter read it.
+add_executable(server_archive_thread_test archive_thread_test.cpp)
+target_link_libraries(server_archive_thread_test PRIVATE winnow::server GTest::gtest_main)
+winnow_target_defaults(server_archive_thread_test)
+gtest_discover_tests(server_archive_thread_test PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
 # The fuzz harness of archive reading (issue 10): 300 seeded mutated archives in CI, each must
 # give a clean error or a coherent result; run it under the asan preset (ASan + UBSan) to
 # catch reads past a buffer. `archive_fuzz N SEED` for more.
