@@ -26,34 +26,15 @@ using nlohmann::json;
 
 namespace {
 
-std::optional<double> defined(double x) { return std::isfinite(x) ? std::optional<double>(x) : std::nullopt; }
-
-analysis::CurveFit curve_fit(const archive::ModelFitRecord& fit, analysis::CurveModel model) {
-  analysis::CurveFit f;
-  f.model = model;
-  f.a = fit.a;
-  f.b = fit.b;
-  f.a_stderr = fit.a_stderr;
-  f.b_stderr = fit.b_stderr;
-  f.r2 = fit.r2;
-  f.rmse = fit.rmse;
-  f.t50_fit_s = defined(fit.t50_fit_s);
-  f.t80_fit_s = defined(fit.t80_fit_s);
-  f.t90_fit_s = defined(fit.t90_fit_s);
-  f.converged = fit.converged;
-  f.message = fit.message;
-  return f;
-}
-
 // The archived summary (NaN = not defined; an archive before the logistic fit reads it NaN with
 // "not in this archive"), for the one fit object of every output.
 analysis::CurveSummary curve_summary(const archive::FitRecord& fit) {
   analysis::CurveSummary summary;
-  summary.t50_raw_s = defined(fit.t50_raw_s);
-  summary.t80_raw_s = defined(fit.t80_raw_s);
-  summary.t90_raw_s = defined(fit.t90_raw_s);
-  summary.weibull = curve_fit(fit, analysis::CurveModel::weibull);
-  summary.logistic = curve_fit(fit.logistic, analysis::CurveModel::logistic);
+  summary.t50_raw_s = analysis::defined(fit.t50_raw_s);
+  summary.t80_raw_s = analysis::defined(fit.t80_raw_s);
+  summary.t90_raw_s = analysis::defined(fit.t90_raw_s);
+  summary.weibull = analysis::curve_fit_of(fit, analysis::CurveModel::weibull, fit.message);
+  summary.logistic = analysis::curve_fit_of(fit.logistic, analysis::CurveModel::logistic, fit.logistic.message);
   return summary;
 }
 

@@ -140,36 +140,17 @@ std::vector<std::string> field_names() {
   return names;
 }
 
-std::optional<double> defined(double x) { return std::isfinite(x) ? std::optional<double>(x) : std::nullopt; }
-
-// One model's fit as the server summarised it (NaN = not defined, as the archive keeps it).
-analysis::CurveFit curve_fit(const CurveFitResult& fit, analysis::CurveModel model) {
-  analysis::CurveFit f;
-  f.model = model;
-  f.a = fit.a;
-  f.b = fit.b;
-  f.a_stderr = fit.a_stderr;
-  f.b_stderr = fit.b_stderr;
-  f.r2 = fit.r2;
-  f.rmse = fit.rmse;
-  f.t50_fit_s = defined(fit.t50_fit_s);
-  f.t80_fit_s = defined(fit.t80_fit_s);
-  f.t90_fit_s = defined(fit.t90_fit_s);
-  f.converged = fit.converged;
-  f.message = std::string(text(fit.message));
-  return f;
-}
-
 // The result's curve summary, for the one fit object (analysis::fit_json). A server before the
 // logistic fit was sent (model "") reports none: it is written as a fit that is not there.
 analysis::CurveSummary curve_summary(const JobResult& result) {
   analysis::CurveSummary summary;
-  summary.t50_raw_s = defined(result.fit.t50_raw_s);
-  summary.t80_raw_s = defined(result.fit.t80_raw_s);
-  summary.t90_raw_s = defined(result.fit.t90_raw_s);
-  summary.weibull = curve_fit(result.fit, analysis::CurveModel::weibull);
+  summary.t50_raw_s = analysis::defined(result.fit.t50_raw_s);
+  summary.t80_raw_s = analysis::defined(result.fit.t80_raw_s);
+  summary.t90_raw_s = analysis::defined(result.fit.t90_raw_s);
+  summary.weibull = analysis::curve_fit_of(result.fit, analysis::CurveModel::weibull, std::string(text(result.fit.message)));
   if (!text(result.logistic_fit.model).empty()) {
-    summary.logistic = curve_fit(result.logistic_fit, analysis::CurveModel::logistic);
+    summary.logistic = analysis::curve_fit_of(result.logistic_fit, analysis::CurveModel::logistic,
+                                              std::string(text(result.logistic_fit.message)));
   } else {
     analysis::CurveFit none;
     none.a = none.b = none.a_stderr = none.b_stderr = none.r2 = none.rmse = std::nan("");

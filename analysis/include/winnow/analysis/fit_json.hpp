@@ -18,6 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
+#include <optional>
+#include <string>
 
 namespace winnow::analysis {
 
@@ -29,5 +32,30 @@ inline constexpr std::array<const char*, 6> fit_summary_keys = {"model",     "t5
                                                                 "t90_raw_s", "weibull",   "logistic"};
 
 [[nodiscard]] nlohmann::json fit_json(const CurveSummary& summary);
+
+/// A stored number that may be undefined (NaN, as the archive and the bus keep it).
+[[nodiscard]] inline std::optional<double> defined(double x) {
+  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+}
+
+/// One model's fit from a stored summary of it — the archive's ModelFitRecord, the bus's
+/// CurveFitResult: the same fields, NaN where not defined — and its message.
+template <class Stored>
+[[nodiscard]] CurveFit curve_fit_of(const Stored& fit, CurveModel model, std::string message) {
+  CurveFit f;
+  f.model = model;
+  f.a = fit.a;
+  f.b = fit.b;
+  f.a_stderr = fit.a_stderr;
+  f.b_stderr = fit.b_stderr;
+  f.r2 = fit.r2;
+  f.rmse = fit.rmse;
+  f.t50_fit_s = defined(fit.t50_fit_s);
+  f.t80_fit_s = defined(fit.t80_fit_s);
+  f.t90_fit_s = defined(fit.t90_fit_s);
+  f.converged = fit.converged;
+  f.message = std::move(message);
+  return f;
+}
 
 }  // namespace winnow::analysis
