@@ -14,6 +14,10 @@ add_library(winnow_server STATIC
   src/worker_pool.cpp
   src/instance_lock.cpp
   src/server.cpp
+  src/server_identity.cpp
+  src/server_arrivals.cpp
+  src/server_sharing.cpp
+  src/server_recovery.cpp
   src/command_line.cpp
 )
 add_library(winnow::server ALIAS winnow_server)

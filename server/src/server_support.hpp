@@ -34,7 +34,6 @@ using Clock = std::chrono::steady_clock;
       .count();
 }
 
-/// Now, as ISO 8601 UTC to the second.
 /// Now in UTC, ISO 8601 by default (strftime `format`, at most 31 characters).
 [[nodiscard]] inline std::string utc_now(const char* format = "%Y-%m-%dT%H:%M:%SZ") {
   const std::time_t t = std::time(nullptr);
