@@ -170,8 +170,9 @@ std::optional<StatusBoard> collect_statuses(ClientBus& bus, const dds::DataReade
                                             const std::vector<std::string>& wanted) {
   if (!bus.reach_server(reader)) return std::nullopt;
   StatusBoard board;
-  // Historical data follows the match at once on loopback; wait for the ids asked for, or 0.5 s.
-  const auto settle = bus.deadline(wanted.empty() ? 0.5 : bus.options().timeout_s);
+  // Historical data follows the match at once on loopback; wait for the ids asked for, or --settle
+  // (a slow link or a sanitized build may need more than its default).
+  const auto settle = bus.deadline(wanted.empty() ? bus.options().settle_s : bus.options().timeout_s);
   bus.wait_until(settle, [&] {
     board.take(reader);
     if (wanted.empty()) return false;

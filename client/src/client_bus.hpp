@@ -21,6 +21,7 @@ namespace winnow::client {
 struct Options {
   std::uint32_t domain_id = 0;
   double timeout_s = 10.0;   ///< discovery and answer timeout
+  double settle_s = 0.5;     ///< status/list with no ids: how long the servers' statuses may take after the match
 };
 
 class ClientBus {

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
       ->envname("WINNOW_DOMAIN")
       ->check(CLI::Range(0, 232));  // Cyclone DDS 0.10's domain ids (its port mapping)
   app.add_option("-t,--timeout", options.timeout_s, "seconds to wait for a server or an answer")->check(CLI::PositiveNumber);
+  app.add_option("--settle", options.settle_s, "status/list with no ids: seconds the servers' statuses get after the first match")->check(CLI::PositiveNumber);
 
   SubmitArgs submit_args;
   auto* submit_cmd = app.add_subcommand("submit", "submit a job; prints its id");

@@ -28,11 +28,17 @@ target_link_libraries(winnow_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 # (common.sh's wait_state, wait_log and client --timeout, service_probe's deadlines) and their
 # ctest timeouts are multiplied by it. ThreadSanitizer makes the servers and clients 5–15× slower
 # (tiny jobs, DDS discovery, a burst of 10 MB strings): the tsan preset's build uses 8. The server's
-# own timings (leases, claim_settle_s, drain_timeout_s) are not scaled: those are what is tested.
+# The servers' election window (claim_settle_s) and the short 2 s lease of the work-sharing tests
+# are scaled too (common.sh): with 0.3 s a slower server's bid arrives after the election and a
+# job starts on both (handed over: the protocol's answer to a late bid, but not what the tests
+# ask). drain_timeout_s and the tests' own settings stay: those are what is tested.
+# WINNOW_TEST_MEMORY_SCALE is the factor on the tests' memory bounds (TSan's shadow memory, 5×).
 if(WINNOW_SANITIZE_THREAD)
   set(WINNOW_TEST_TIME_SCALE 8 CACHE STRING "service tests: factor on their waits and timeouts")
+  set(WINNOW_TEST_MEMORY_SCALE 5 CACHE STRING "service tests: factor on their memory bounds")
 else()
   set(WINNOW_TEST_TIME_SCALE 1 CACHE STRING "service tests: factor on their waits and timeouts")
+  set(WINNOW_TEST_MEMORY_SCALE 1 CACHE STRING "service tests: factor on their memory bounds")
 endif()
 math(EXPR _timeout "300 * ${WINNOW_TEST_TIME_SCALE}")
 math(EXPR _soak_timeout "900 * ${WINNOW_TEST_TIME_SCALE}")
@@ -88,7 +94,7 @@ foreach(entry ${_service_tests})
   set_tests_properties(service_${name} PROPERTIES
     LABELS "service"
     TIMEOUT ${_timeout}
-    ENVIRONMENT "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+    ENVIRONMENT "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOW_TEST_MEMORY_SCALE=${WINNOW_TEST_MEMORY_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
 # The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.

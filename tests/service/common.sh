@@ -17,8 +17,10 @@ note() { echo "# $*" >&2; }
 start_server() {
   local name=$1; shift
   mkdir -p "$work/$name"
+  local args=("$@")
+  [[ ${WINNOW_TEST_TIME_SCALE:-1} != 1 ]] && scale_server_config "$name" args
   "$WINNOWD" --domain "${SERVER_DOMAIN:-$domain}" --server-id "$name" --archive-dir "$work/$name" \
-    --log-level "${LOG_LEVEL:-info}" "$@" >"$work/$name.out" 2>&1 &
+    --log-level "${LOG_LEVEL:-info}" "${args[@]}" >"$work/$name.out" 2>&1 &
   server_pid=$!
   servers+=("$server_pid")
 }
@@ -42,19 +44,48 @@ sanitizer_reports() {
 }
 trap sanitizer_reports EXIT
 
-# The factor on the waits below and on `client --timeout` (tests/service/CMakeLists.txt: 1, or 8
-# under the tsan preset, whose processes run 5–15× slower). scaled N → N × the factor, rounded up.
+# The factor on the waits below, on `client --timeout` and `--settle`, on the servers'
+# claim_settle_s and on the short lease (tests/service/CMakeLists.txt: 1, or 8 under the tsan
+# preset, whose processes run 5–15× slower: an election decided after 0.3 s before a slower
+# server's bid arrives starts a job on both). scaled N → N × the factor, rounded up.
 time_scale=${WINNOW_TEST_TIME_SCALE:-1}
 scaled() { awk -v t="$1" -v k="$time_scale" 'BEGIN { v = t * k; printf "%d\n", (v == int(v)) ? v : int(v) + 1 }'; }
+# The factor on the tests' memory bounds: 1, or 5 under the tsan preset (TSan's documentation:
+# "memory usage may increase by 5-10x"; the bus fuzzer's server peaked at 636 MB there, 166 MB here).
+memory_scale=${WINNOW_TEST_MEMORY_SCALE:-1}
 
 client() {
   local args=() a prev=""
   for a in "$@"; do
-    [[ $prev == --timeout && $time_scale != 1 ]] && a=$(scaled "$a")
+    [[ ($prev == --timeout || $prev == --settle) && $time_scale != 1 ]] && a=$(scaled "$a")
     args+=("$a")
     prev=$a
   done
-  "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${args[@]}"
+  local settle=()
+  [[ $time_scale != 1 && " ${args[*]} " != *" --settle "* ]] && settle=(--settle "$(scaled 0.5)")
+  "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${settle[@]}" "${args[@]}"
+}
+
+# scale_server_config NAME ARRAY: under a time scale, the server's claim_settle_s (its -c/--config
+# file's, else the default 0.3 s) × the scale, in a copy of that file; ARRAY (winnowd's extra
+# arguments, by name) gets the copy's -c.
+scale_server_config() {
+  local name=$1 i file="" scaled_file="$work/$name.scaled.json"
+  local -n server_args=$2
+  for ((i = 0; i < ${#server_args[@]}; i++)); do
+    [[ ${server_args[i]} == -c || ${server_args[i]} == --config ]] && file=${server_args[i + 1]}
+  done
+  if [[ -n $file ]]; then
+    # A file that is not JSON object is the test's own input (a bad configuration): passed as it is.
+    jq -e --argjson k "$time_scale" '.claim_settle_s = ((.claim_settle_s // 0.3) * $k)' "$file" \
+      >"$scaled_file" 2>/dev/null || return 0
+  else
+    jq -n --argjson k "$time_scale" '{claim_settle_s: (0.3 * $k)}' >"$scaled_file"
+  fi
+  for ((i = 0; i < ${#server_args[@]}; i++)); do
+    [[ ${server_args[i]} == -c || ${server_args[i]} == --config ]] && server_args[i + 1]=$scaled_file && return 0
+  done
+  server_args+=(--config "$scaled_file")
 }
 
 # wait_state ID STATE [timeout s]
@@ -72,10 +103,10 @@ wait_state() {
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status"; }
 hwm_kb() { awk '/VmHWM/ {print $2}' "/proc/$1/status"; }
 
-# Work-sharing tests: a 2 s participant lease, so a killed server's claims lapse in about 2 s
+# Work-sharing tests: a 2 s participant lease (× the time scale), so a killed server's claims lapse in about 2 s
 # (README "Several servers on one domain"). Appended to the loopback configuration.
 short_lease() {
-  export CYCLONEDDS_URI="${CYCLONEDDS_URI:+$CYCLONEDDS_URI,}<CycloneDDS><Domain Id=\"any\"><Discovery><LeaseDuration>2s</LeaseDuration></Discovery></Domain></CycloneDDS>"
+  export CYCLONEDDS_URI="${CYCLONEDDS_URI:+$CYCLONEDDS_URI,}<CycloneDDS><Domain Id=\"any\"><Discovery><LeaseDuration>$(scaled 2)s</LeaseDuration></Discovery></Domain></CycloneDDS>"
 }
 # wait_log FILE PATTERN COUNT [timeout s]: until grep -c PATTERN FILE ≥ COUNT
 wait_log() {

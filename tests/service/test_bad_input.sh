@@ -13,7 +13,7 @@ kill -0 "$server_pid" || fail "server died"
 client list >/dev/null || fail "server does not answer after the burst"
 rss1=$(rss_kb "$server_pid"); hwm=$(hwm_kb "$server_pid")
 note "server RSS before ${rss0} kB, after ${rss1} kB, peak ${hwm} kB"
-((hwm < 400000)) || fail "server peak RSS ${hwm} kB is not bounded"
+((hwm < 400000 * memory_scale)) || fail "server peak RSS ${hwm} kB is not bounded"
 # a bad job file is refused by the client itself (exit 2), a rejected one by the server (exit 1)
 echo '{"crop": {"straw_lenght_m": 0.1}}' >"$work/typo.json"
 rc=0; client submit --file "$work/typo.json" 2>"$work/typo.err" || rc=$?

@@ -48,7 +48,7 @@ for s in "${names[@]}"; do kill -0 "${pid[$s]}" 2>/dev/null || fail "server $s d
 for s in "${names[@]}"; do
   hwm=$(hwm_kb "${pid[$s]}")
   note "server $s peak RSS ${hwm} kB"
-  ((hwm < 400000)) || fail "server $s peak RSS ${hwm} kB is over the 400000 kB bound"
+  ((hwm < 400000 * memory_scale)) || fail "server $s peak RSS ${hwm} kB is over the $((400000 * memory_scale)) kB bound"
   ! grep -q "dropped, the server goes on" "$work/$s/winnowd.log" ||
     note "$s: $(grep -c 'dropped, the server goes on' "$work/$s/winnowd.log") samples reached an exception (logged, dropped)"
 done
