@@ -59,6 +59,26 @@ void write_or_warn(spdlog::logger& log, const dds::DataWriter<T>& writer, const 
 
 }  // namespace
 
+msg::CurveFitResult fit_sample(const archive::ModelFitRecord& fit, const archive::FitRecord& whole) {
+  msg::CurveFitResult out{};
+  out.model = mutable_text(fit.model);
+  out.a = fit.a;
+  out.b = fit.b;
+  out.a_stderr = fit.a_stderr;
+  out.b_stderr = fit.b_stderr;
+  out.r2 = fit.r2;
+  out.rmse = fit.rmse;
+  out.t50_fit_s = fit.t50_fit_s;
+  out.t80_fit_s = fit.t80_fit_s;
+  out.t90_fit_s = fit.t90_fit_s;
+  out.t50_raw_s = whole.t50_raw_s;
+  out.t80_raw_s = whole.t80_raw_s;
+  out.t90_raw_s = whole.t90_raw_s;
+  out.converged = fit.converged;
+  out.message = mutable_text(fit.message);
+  return out;
+}
+
 Bus::Bus(const ServerConfig& config, spdlog::logger& log)
     : m_config(config),
       m_log(log),
@@ -201,25 +221,8 @@ void Bus::publish_result(const std::string& id, JobState state, const std::strin
   msg::borrow(r.t_s, record.t_s.data(), record.t_s.size());
   msg::borrow(r.fraction, record.fraction.data(), record.fraction.size());
   // The curve summary (both fits and the raw crossing times), as the archive keeps it.
-  const auto set_fit = [&](msg::CurveFitResult& out, const archive::ModelFitRecord& fit) {
-    out.model = mutable_text(fit.model);
-    out.a = fit.a;
-    out.b = fit.b;
-    out.a_stderr = fit.a_stderr;
-    out.b_stderr = fit.b_stderr;
-    out.r2 = fit.r2;
-    out.rmse = fit.rmse;
-    out.t50_fit_s = fit.t50_fit_s;
-    out.t80_fit_s = fit.t80_fit_s;
-    out.t90_fit_s = fit.t90_fit_s;
-    out.t50_raw_s = record.fit.t50_raw_s;
-    out.t80_raw_s = record.fit.t80_raw_s;
-    out.t90_raw_s = record.fit.t90_raw_s;
-    out.converged = fit.converged;
-    out.message = mutable_text(fit.message);
-  };
-  set_fit(r.fit, record.fit);
-  set_fit(r.logistic_fit, record.fit.logistic);
+  r.fit = fit_sample(record.fit, record.fit);
+  r.logistic_fit = fit_sample(record.fit.logistic, record.fit);
   r.archive_path = mutable_text(archive_path);
   r.released_grain_mass_kg = record.released_grain_mass_kg;
   r.straw_mass_kg = record.straw_mass_kg;

@@ -27,6 +27,10 @@
 
 namespace winnow::server {
 
+/// One fit of a JobResult: `fit` (the Weibull-type fit or its logistic companion) with the raw
+/// crossing times of the whole summary. Borrows fit's strings: valid while `fit` lives.
+[[nodiscard]] msg::CurveFitResult fit_sample(const archive::ModelFitRecord& fit, const archive::FitRecord& whole);
+
 /// What ServerInfo says about this server beyond its configuration.
 struct ServerInfoFacts {
   LifecycleState state = LifecycleState::configuring;

@@ -21,5 +21,6 @@ set_tests_properties(client_completion.bash PROPERTIES LABELS "unit")
 # One shape of the fit object across winnow-run, the bus result, eval lines and export (issue 12).
 add_executable(client_fit_shape_tests fit_shape_test.cpp)
 target_link_libraries(client_fit_shape_tests PRIVATE winnow_client winnow::runner winnow::server winnow::archive GTest::gtest_main)
+target_include_directories(client_fit_shape_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)  # bus.hpp's fit_sample
 winnow_target_defaults(client_fit_shape_tests)
 gtest_discover_tests(client_fit_shape_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)

@@ -8,6 +8,7 @@
 // winnow-run's (analysis::summarize_curve), and every path writes it with one function.
 #include "archive_commands.hpp"
 #include "bus_commands.hpp"
+#include "bus.hpp"  // server/src: the server's JobResult fit (fit_sample)
 
 #include "winnow/archive/archive.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -76,27 +77,6 @@ json runner_fit(const Curve& c) {
   return last["fit"];
 }
 
-// The JobResult a server publishes for this summary (server/src/bus.cpp's set_fit).
-msg::CurveFitResult idl_fit(const archive::ModelFitRecord& fit, const archive::FitRecord& whole) {
-  msg::CurveFitResult out{};
-  out.model = const_cast<char*>(fit.model.c_str());
-  out.a = fit.a;
-  out.b = fit.b;
-  out.a_stderr = fit.a_stderr;
-  out.b_stderr = fit.b_stderr;
-  out.r2 = fit.r2;
-  out.rmse = fit.rmse;
-  out.t50_fit_s = fit.t50_fit_s;
-  out.t80_fit_s = fit.t80_fit_s;
-  out.t90_fit_s = fit.t90_fit_s;
-  out.t50_raw_s = whole.t50_raw_s;
-  out.t80_raw_s = whole.t80_raw_s;
-  out.t90_raw_s = whole.t90_raw_s;
-  out.converged = fit.converged;
-  out.message = const_cast<char*>(fit.message.c_str());
-  return out;
-}
-
 TEST(FitShape, EveryOutputWritesTheSameFitObject) {
   const fs::path dir = fs::temp_directory_path() / ("winnow-fit-shape-" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -120,8 +100,8 @@ TEST(FitShape, EveryOutputWritesTheSameFitObject) {
     r.archive_path = empty.data();
     msg::borrow(r.t_s, record.t_s.data(), record.t_s.size());
     msg::borrow(r.fraction, record.fraction.data(), record.fraction.size());
-    r.fit = idl_fit(record.fit, record.fit);
-    r.logistic_fit = idl_fit(record.fit.logistic, record.fit);
+    r.fit = server::fit_sample(record.fit, record.fit);
+    r.logistic_fit = server::fit_sample(record.fit.logistic, record.fit);
     const json outcome = msg::to_json(r, true);
     const json bus = outcome["fit"];
     const json eval = eval_line(outcome, 1)["fit"];
