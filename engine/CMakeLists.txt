@@ -11,6 +11,7 @@ add_library(winnow_engine
   src/pair_lists.cpp
   src/simulation.cpp
   src/sphere_store.cpp
+  src/state.cpp
   src/straw.cpp
   src/straw_store.cpp
 )

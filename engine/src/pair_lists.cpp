@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "pair_lists.hpp"
 
+#include "state_fields.hpp"
+
 #include "winnow/engine/contact_geometry.hpp"
 
 #include <algorithm>
@@ -404,6 +406,75 @@ std::size_t PairLists::memory_bytes() const {
   b += bytes_of(m_new_shear) + bytes_of(m_new_rolling) + bytes_of(m_new_active) + bytes_of(m_old_row_of_id);
   b += bytes_of(m_sg_row) + bytes_of(m_sort_scratch);
   return b;
+}
+
+void PairLists::save(StateRecord& out, bool rolling) const {
+  using state_fields::flatten;
+  out.put("engine.pairs.list_sphere_id", m_list_sphere_id);
+  out.put("engine.pairs.list_segment_key", m_list_seg_key);
+  out.put("engine.pairs.ss_start", ss_start);
+  out.put("engine.pairs.ss_j", ss_j);
+  out.put("engine.pairs.ss_shear", flatten(ss_shear), 3);
+  if (rolling) out.put("engine.pairs.ss_rolling", flatten(ss_rolling), 3);
+  out.put("engine.pairs.ss_active", ss_active);
+  out.put("engine.pairs.sg_start", sg_start);
+  out.put("engine.pairs.sg_seg", sg_seg);
+  out.put("engine.pairs.sg_shear", flatten(sg_shear), 3);
+  if (rolling) out.put("engine.pairs.sg_rolling", flatten(sg_rolling), 3);
+  out.put("engine.pairs.sg_active", sg_active);
+  out.put("engine.pairs.gg_a", gg_a);
+  out.put("engine.pairs.gg_b", gg_b);
+  out.put("engine.pairs.gg_shear", flatten(gg_shear), 3);
+  out.put("engine.pairs.gg_active", gg_active);
+}
+
+void PairLists::restore(const StateRecord& in, const SphereStore& spheres, const StrawStore& straws, bool current,
+                        int threads) {
+  namespace f = state_fields;
+  const auto& sphere_ids = in.get<std::uint32_t>("engine.pairs.list_sphere_id", 1);
+  const auto& segment_keys = in.get<std::uint64_t>("engine.pairs.list_segment_key", 1);
+  if (current && (sphere_ids != spheres.id || segment_keys != straws.seg_key)) {
+    throw InvalidState("state fields engine.pairs.list_sphere_id and list_segment_key are not the bodies in the box, "
+                       "expected them with engine.need_rebuild = 0");
+  }
+  const std::size_t rows = sphere_ids.size(), ns = segment_keys.size();
+  PairLists next;
+  const std::size_t nss = in.get<std::uint32_t>("engine.pairs.ss_j", 1).size();
+  next.ss_start = f::row_starts(in, "engine.pairs.ss_start", rows, nss);
+  next.ss_j = f::indices(in, "engine.pairs.ss_j", nss, rows, "a row of the sphere lists");
+  next.ss_shear = f::vec3_rows(in, "engine.pairs.ss_shear", nss);
+  if (spheres.rolling) next.ss_rolling = f::vec3_rows(in, "engine.pairs.ss_rolling", nss);
+  next.ss_active = f::flags(in, "engine.pairs.ss_active", nss);
+  const std::size_t nsg = in.get<std::uint32_t>("engine.pairs.sg_seg", 1).size();
+  next.sg_start = f::row_starts(in, "engine.pairs.sg_start", rows, nsg);
+  next.sg_seg = f::indices(in, "engine.pairs.sg_seg", nsg, ns, "a segment of the lists");
+  next.sg_shear = f::vec3_rows(in, "engine.pairs.sg_shear", nsg);
+  if (spheres.rolling) next.sg_rolling = f::vec3_rows(in, "engine.pairs.sg_rolling", nsg);
+  next.sg_active = f::flags(in, "engine.pairs.sg_active", nsg);
+  const std::size_t ngg = in.get<std::uint32_t>("engine.pairs.gg_a", 1).size();
+  next.gg_a = f::indices(in, "engine.pairs.gg_a", ngg, ns, "a segment of the lists");
+  next.gg_b = f::indices(in, "engine.pairs.gg_b", ngg, ns, "a segment of the lists");
+  // segment_pair_index() searches the list as the search leaves it: sorted by (a, b), a < b.
+  for (std::size_t p = 0; p < ngg; ++p) {
+    const bool ordered = next.gg_a[p] < next.gg_b[p] &&
+                         (p == 0 || next.gg_a[p - 1] < next.gg_a[p] ||
+                          (next.gg_a[p - 1] == next.gg_a[p] && next.gg_b[p - 1] < next.gg_b[p]));
+    if (!ordered) {
+      throw InvalidState("state fields engine.pairs.gg_a, gg_b are not sorted pairs a < b at row " + std::to_string(p));
+    }
+  }
+  next.gg_shear = f::vec3_rows(in, "engine.pairs.gg_shear", ngg);
+  next.gg_active = f::flags(in, "engine.pairs.gg_active", ngg);
+  next.m_list_sphere_id = sphere_ids;
+  next.m_list_seg_key = segment_keys;
+  next.ss_force.resize(nss);
+  next.sg_force.resize(nsg);
+  next.gg_force.resize(ngg);
+  next.gg_contact.resize(ngg);
+  // The reverse indices of the lists as they were built (over their rows and segments), as the
+  // build left them.
+  next.build_reverse_indices(rows, ns, threads);
+  *this = std::move(next);
 }
 
 }  // namespace winnow::engine

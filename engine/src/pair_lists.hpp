@@ -19,6 +19,7 @@
 #include "straw_store.hpp"
 #include "winnow/engine/contact_geometry.hpp"
 #include "winnow/engine/neighbour_grid.hpp"
+#include "winnow/engine/state_record.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -122,6 +123,17 @@ class PairLists {
   /// the positions the skin is measured from.
   void rebuild(SphereStore& spheres, StrawStore& straws, const LateralPeriod& period, double skin_m, int threads);
   [[nodiscard]] std::size_t memory_bytes() const;
+
+  /// The lists as last built, their histories and the sphere ids and segment keys they were
+  /// built with (fields "engine.pairs.*"): what the next step reads of them, whether it rebuilds
+  /// (the histories go over by id and key) or not (the contact pass walks the lists as they are).
+  /// The force slots, the reverse indices and the search's scratch are derived or rewritten every
+  /// step and are not saved.
+  void save(StateRecord& out, bool rolling) const;
+  /// Takes the lists of a save(). Every index is checked against the saved ids and keys; with
+  /// `current` (no rebuild pending, so the contact pass reads the lists as they are) the ids and
+  /// keys must be the stores' own. Throws InvalidState naming the field; then nothing changed.
+  void restore(const StateRecord& in, const SphereStore& spheres, const StrawStore& straws, bool current, int threads);
 
  private:
   void transfer_sphere_history(const SphereStore& spheres, bool rolling, int threads);

@@ -54,6 +54,8 @@ class Box {
   [[nodiscard]] double acceleration_m_per_s2(double t) const;
   /// Restarts the motion at time t_now (phase relative to t_now).
   void set_oscillation(const OscillationSettings& oscillation, double t_now);
+  /// The time the current motion started at (t0 above; a checkpoint keeps it).
+  [[nodiscard]] double oscillation_start_s() const { return m_t0; }
 
   /// Range of indices k of the bars running along `axis` (0: x, 1: y) whose section may lie within
   /// `reach` of the across coordinate u (y for axis 0, x for axis 1). Empty (k_lo > k_hi) when

@@ -35,6 +35,7 @@
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
+#include "winnow/engine/state_record.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -145,6 +146,20 @@ class Simulation {
   /// How many times the neighbour lists have been rebuilt (at construction, when bodies are
   /// added or leave, and when a body has moved half the skin since the last build).
   [[nodiscard]] std::uint64_t neighbour_rebuild_count() const;
+
+  /// The whole state a step reads that earlier steps wrote, as named arrays (a checkpoint's
+  /// engine part; state.cpp lists what is in it and what is not): positions, velocities, spins,
+  /// the forces of the last pass, the wall, bar and pair contact histories, the neighbour lists
+  /// as built and the positions they were built at, the box motion, the time and step count.
+  /// Throws std::logic_error with a clamped straw end (clamp_straw_end is not kept).
+  [[nodiscard]] StateRecord state() const;
+  /// Takes a state() of a Simulation built from the same config with the same add_spheres and
+  /// add_straws calls since (the bodies' constants come from those; the record says which of
+  /// them are still in the box, in which order, and how they move and touch). The run goes on
+  /// bit for bit as the saved one did, at any thread count. Throws InvalidState naming the field
+  /// for a record that does not fit (missing, of the wrong shape, not finite, a body this
+  /// simulation does not have, an index out of range); the simulation is then unchanged.
+  void restore(const StateRecord& state);
 
   /// Approximate bytes of engine state in all (positions, velocities, lists, history); divide by
   /// the body count for the figure per body.
