@@ -7,6 +7,7 @@ add_library(winnow_experiment
   src/bulk_density_test.cpp
   src/straw_pass.cpp
   src/repose_test.cpp
+  src/run_state.cpp
 )
 add_library(winnow::experiment ALIAS winnow_experiment)
 target_include_directories(winnow_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

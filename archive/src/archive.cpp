@@ -2,6 +2,7 @@
 #include "winnow/archive/archive.hpp"
 
 #include "archive_folder.hpp"
+#include "sealed_file.hpp"
 
 #include <H5Cpp.h>
 #include <zlib.h>
@@ -25,6 +26,7 @@
 namespace winnow::archive {
 
 namespace fs = std::filesystem;
+using detail::io_error_note;
 using detail::sync_file;
 
 namespace {
@@ -285,11 +287,6 @@ std::vector<double> read_table(const H5::Group& group, const char* name, std::in
   return data;
 }
 
-// HDF5's messages do not say why a write failed; errno still does just after it.
-std::string io_error_note(int error) {
-  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
-  return {};
-}
 
 // The straws of a snapshot as XDMF polylines: one polyline per straw through its nodes in order
 // (straw i: straw_nodes rows offsets[i] .. offsets[i+1] − 1). Straws of one node count (every
@@ -399,6 +396,15 @@ void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& te
 
 }  // namespace
 
+namespace detail {
+
+std::string io_error_note(int error) {
+  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
+  return {};
+}
+
+}  // namespace detail
+
 namespace {
 
 constexpr hsize_t seal_bytes = 512;  // the smallest user block HDF5 allows
@@ -421,15 +427,23 @@ std::pair<std::uint32_t, std::uint64_t> crc_after_seal(int fd, const fs::path& f
   return {static_cast<std::uint32_t>(crc), size};
 }
 
-/// Throws when the file carries a seal that does not match it; a file without one passes.
-void check_seal(const fs::path& file) {
+}  // namespace
+
+namespace detail {
+
+void check_seal(const fs::path& file, bool required) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return;  // HDF5 says why it cannot open it
+  if (fd < 0) {
+    if (!required) return;  // HDF5 says why it cannot open it
+    throw std::runtime_error("cannot open " + file.string() + ": " + std::strerror(errno));
+  }
   char head[seal_bytes + 1] = {};
   const ssize_t n = ::pread(fd, head, seal_bytes, 0);
   if (n < static_cast<ssize_t>(sizeof seal_magic - 1) || std::strncmp(head, seal_magic, sizeof seal_magic - 1) != 0) {
     ::close(fd);
-    return;
+    if (!required) return;
+    throw std::runtime_error(file.string() + " has no winnow seal: not a complete file of this program (" +
+                             std::to_string(std::max<ssize_t>(n, 0)) + " bytes at its start read)");
   }
   unsigned stored_crc = 0;
   unsigned long long stored_size = 0;
@@ -451,7 +465,17 @@ void check_seal(const fs::path& file) {
   }
 }
 
-}  // namespace
+H5::H5File create_sealable_file(const fs::path& file) {
+  // The 1.8 file format (superblock v2, object headers v2): its metadata carries checksums, so
+  // a flipped byte in a header is an error at open, not a misread (h5py and HDF5 ≥ 1.8 read it).
+  H5::FileAccPropList access;
+  access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V110);
+  H5::FileCreatPropList creation;
+  creation.setUserblock(seal_bytes);  // room for the seal
+  return H5::H5File(file.string(), H5F_ACC_TRUNC, creation, access);
+}
+
+}  // namespace detail
 
 void seal_archive(const fs::path& file) {
   const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
@@ -482,13 +506,7 @@ fs::path write_archive(const fs::path& dir, const JobRecord& record, const Tempo
   const fs::path temporary = temporaries->path() / (record.job_id + ".h5.tmp");
   fs::remove(temporary);
   try {
-    // The 1.8 file format (superblock v2, object headers v2): its metadata carries checksums, so
-    // a flipped byte in a header is an error at open, not a misread (h5py and HDF5 ≥ 1.8 read it).
-    H5::FileAccPropList access;
-    access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V110);
-    H5::FileCreatPropList creation;
-    creation.setUserblock(seal_bytes);  // room for the seal
-    H5::H5File file(temporary.string(), H5F_ACC_TRUNC, creation, access);
+    H5::H5File file = detail::create_sealable_file(temporary);
     H5::Group job_root = file.createGroup("job");
     H5::Group job = job_root.createGroup(record.job_id);
     put(job, "job_id", record.job_id);
@@ -573,7 +591,7 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
   H5::Exception::dontPrint();
   JobRecord record;
   try {
-    check_seal(path);  // before HDF5 parses anything
+    detail::check_seal(path, false);  // before HDF5 parses anything
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     H5::Group root = file.openGroup("job");
     if (root.getNumObjs() != 1) throw std::runtime_error(path.string() + ": expected exactly one job in /job");

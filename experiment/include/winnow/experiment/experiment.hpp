@@ -8,6 +8,7 @@
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
+#include "winnow/engine/state_record.hpp"
 #include "winnow/experiment/straw_pass.hpp"
 
 #include <cstddef>
@@ -233,6 +234,13 @@ class ExperimentObserver {
   /// New curve points since the last call (increments, in time order).
   virtual void on_samples(std::span<const CurvePoint> /*points*/) {}
   virtual void on_snapshot(const engine::Snapshot& /*snapshot*/) {}
+  /// Asked after every unit of the run (a sample interval; a tap chunk while filling): whether
+  /// to take a checkpoint now. When true, on_checkpoint follows at once.
+  [[nodiscard]] virtual bool checkpoint_due() { return false; }
+  /// Whether a run that is stopped (stop token) hands over a checkpoint of where it stopped.
+  [[nodiscard]] virtual bool checkpoint_on_stop() const { return false; }
+  /// The whole state of the run (see "Checkpoints" below), to be written out (archive/checkpoint.hpp).
+  virtual void on_checkpoint(const engine::StateRecord& /*checkpoint*/) {}
 };
 
 /// The straw bed as the grain meets it (at release). Masses are the engine's lumped node masses
@@ -312,9 +320,34 @@ struct ExperimentResult {
 [[nodiscard]] std::vector<engine::SphereSpec> grain_release(const ExperimentConfig& config, double top_z_m,
                                                             double box_velocity_m_per_s = 0.0);
 
+// Checkpoints. A checkpoint is the whole state of a run as named arrays (engine::StateRecord):
+// the engine's (Simulation::state: bodies, contact histories, neighbour lists as built, box
+// motion, time), where the phase machine is (the phase, the sample intervals or tap steps done in
+// it, the steps done into the next), what it has gathered (the curve, the straw passes, the
+// settling, the bed, the snapshots taken), the format version and every field of the
+// experiment's config. A run resumed from one gives the result the uninterrupted run gives, bit
+// for bit, on any thread count (tests/experiment/checkpoint_test.cpp). The observer sees the
+// curve points and snapshots from before the checkpoint again, at the resume.
+
+/// The format of run_experiment's checkpoints (the field "checkpoint.format_version").
+inline constexpr std::uint64_t checkpoint_format_version = 1;
+
+/// Where a checkpoint stands, for log lines: the phase it is in, the steps and simulated time.
+struct CheckpointSummary {
+  Phase phase = Phase::filling;
+  std::uint64_t steps = 0;
+  double simulated_s = 0.0;
+};
+/// Checks that `checkpoint` is one of this experiment that this build reads (format version,
+/// every config field but settings.threads, the run's own fields); throws engine::InvalidState
+/// naming what differs or is damaged. The engine's part is checked when run_experiment restores it.
+[[nodiscard]] CheckpointSummary check_checkpoint(const ValidExperiment& checked, const engine::StateRecord& checkpoint);
+
 /// Runs the whole experiment (checked by validate(); `validate(config).value()` throws
-/// engine::InvalidConfig when it is not). Returns early with cancelled = true when stop is requested.
+/// engine::InvalidConfig when it is not). Returns early with cancelled = true when stop is
+/// requested. With `resume_from`, a checkpoint of this experiment (on_checkpoint), it goes on
+/// from there; a checkpoint that does not fit throws engine::InvalidState before any step.
 ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserver& observer,
-                                std::stop_token stop = {});
+                                std::stop_token stop = {}, const engine::StateRecord* resume_from = nullptr);
 
 }  // namespace winnow::experiment
