@@ -80,7 +80,7 @@ StateRecord Simulation::state() const {
   out.put_scalar<std::uint8_t>("engine.need_rebuild", s.need_rebuild ? 1 : 0);
   out.put_scalar("engine.background_damping_per_s", s.background_damping);
   const OscillationSettings& o = s.box.settings().oscillation;
-  out.put("engine.box.oscillation", std::vector<double>{o.amplitude_m, o.frequency_hz, o.phase_rad, o.ramp_periods});
+  out.put("engine.box.oscillation", std::vector<double>{o.amplitude_m, o.frequency_hz, o.phase_rad, o.ramp_periods}, 4);
   out.put_scalar<std::uint8_t>("engine.box.oscillation_enabled", o.enabled ? 1 : 0);
   out.put_scalar("engine.box.oscillation_start_s", s.box.oscillation_start_s());
 

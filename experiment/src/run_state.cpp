@@ -114,7 +114,7 @@ std::vector<Vec3> vec3_rows(const std::vector<double>& v) {
 constexpr std::size_t straw_pass_columns = 10;  // t, mass, position (3), axis (3), tilt, bend
 
 void put_snapshot(StateRecord& out, const std::string& prefix, const engine::Snapshot& s) {
-  out.put(prefix + "time_box_z", std::vector<double>{s.time_s, s.box_z_m});
+  out.put(prefix + "time_box_z", std::vector<double>{s.time_s, s.box_z_m}, 2);
   out.put(prefix + "sphere_ids", s.sphere_ids);
   out.put(prefix + "sphere_positions", flatten(s.sphere_positions), 3);
   out.put(prefix + "sphere_radii", s.sphere_radii_m);
@@ -169,7 +169,7 @@ void put_run_state(StateRecord& out, const ExperimentConfig& config, const RunSt
   out.put_scalar("run.next_snapshot", c.next_snapshot);
   out.put_scalar("run.grain_mass_kg", run.grain_mass_kg);
   out.put_scalar("run.release_time_s", run.release_time_s);
-  out.put("run.release", std::vector<double>{run.release_top_m, run.release_box_velocity_m_per_s});
+  out.put("run.release", std::vector<double>{run.release_top_m, run.release_box_velocity_m_per_s}, 2);
   const ExperimentResult& r = run.result;
   std::vector<double> curve;
   for (const CurvePoint& p : r.curve) curve.insert(curve.end(), {p.t_s, p.fraction});
@@ -187,7 +187,8 @@ void put_run_state(StateRecord& out, const ExperimentConfig& config, const RunSt
   out.put_scalar<std::uint8_t>("run.settle_capped", r.settle_capped ? 1 : 0);
   out.put_scalar("run.settle_kinetic_energy_per_body_j", r.settle_kinetic_energy_per_body_j);
   out.put("run.bed", std::vector<double>{r.bed.height_m, r.bed.solid_fraction, r.bed.kinetic_energy_j,
-                                         r.bed.mean_abs_cos_vertical, r.bed.box_z_m});
+                                         r.bed.mean_abs_cos_vertical, r.bed.box_z_m},
+          5);
   out.put_scalar("run.released_grain_mass_kg", r.released_grain_mass_kg);
   out.put_scalar<std::uint64_t>("run.grain_count", r.grain_count);
   for (std::size_t k = 0; k < run.snapshots.size(); ++k) {

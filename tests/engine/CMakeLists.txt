@@ -11,6 +11,7 @@ set(_winnow_engine_tests
   straw_support_test
   straw_joint_test
   determinism_test
+  checkpoint_test
   config_test
   damping_test
   rolling_test
