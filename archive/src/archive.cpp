@@ -431,7 +431,7 @@ std::pair<std::uint32_t, std::uint64_t> crc_after_seal(int fd, const fs::path& f
 
 namespace detail {
 
-void check_seal(const fs::path& file, bool required) {
+void check_seal(const fs::path& file, bool required, const char* what) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     if (!required) return;  // HDF5 says why it cannot open it
@@ -460,7 +460,7 @@ void check_seal(const fs::path& file, bool required) {
     char detail[160];
     std::snprintf(detail, sizeof detail, "sealed crc32=%08x size=%llu, found crc32=%08x size=%llu", stored_crc,
                   stored_size, found.first, static_cast<unsigned long long>(found.second));
-    throw std::runtime_error("archive " + file.string() + " fails its seal: damaged or changed after it was written (" +
+    throw std::runtime_error(std::string(what) + " " + file.string() + " fails its seal: damaged or changed after it was written (" +
                              detail + ")");
   }
 }
@@ -591,7 +591,7 @@ JobRecord read_archive(const fs::path& path, bool with_snapshots) {
   H5::Exception::dontPrint();
   JobRecord record;
   try {
-    detail::check_seal(path, false);  // before HDF5 parses anything
+    detail::check_seal(path, false, "archive");  // before HDF5 parses anything
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     H5::Group root = file.openGroup("job");
     if (root.getNumObjs() != 1) throw std::runtime_error(path.string() + ": expected exactly one job in /job");

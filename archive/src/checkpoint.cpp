@@ -119,7 +119,7 @@ std::uintmax_t write_checkpoint(const fs::path& file, const engine::StateRecord&
 engine::StateRecord read_checkpoint(const fs::path& file) {
   H5::Exception::dontPrint();
   try {
-    detail::check_seal(file, true);  // before HDF5 parses anything
+    detail::check_seal(file, true, "checkpoint");  // before HDF5 parses anything
     H5::H5File h5(file.string(), H5F_ACC_RDONLY);
     if (!h5.nameExists("checkpoint")) throw std::runtime_error("no /checkpoint group: not a checkpoint");
     H5::Group group = h5.openGroup("checkpoint");

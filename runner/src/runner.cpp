@@ -2,6 +2,7 @@
 #include "winnow/runner/runner.hpp"
 
 #include "winnow/analysis/curve_summary.hpp"
+#include "winnow/archive/checkpoint.hpp"
 #include "winnow/analysis/fit_json.hpp"
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/config/field_reference.hpp"
@@ -31,10 +32,34 @@ namespace {
 
 using nlohmann::json;
 
-// Progress on stderr, at most a few times a second.
+// Progress on stderr, at most a few times a second; with a checkpoint file, the run's state
+// written there every `interval` of wall time (at the end of a sample interval).
 class ConsoleProgress final : public experiment::ExperimentObserver {
  public:
-  explicit ConsoleProgress(bool quiet) : m_quiet(quiet) {}
+  explicit ConsoleProgress(bool quiet, std::string checkpoint = {}, double interval_s = 300.0)
+      : m_quiet(quiet), m_checkpoint(std::move(checkpoint)), m_interval(interval_s), m_last_checkpoint(std::chrono::steady_clock::now()) {}
+  bool checkpoint_due() override {
+    return !m_checkpoint.empty() &&
+           std::chrono::steady_clock::now() - m_last_checkpoint >= std::chrono::duration<double>(m_interval);
+  }
+  void on_checkpoint(const engine::StateRecord& record) override {
+    const auto start = std::chrono::steady_clock::now();
+    std::uintmax_t bytes = 0;
+    try {
+      bytes = archive::write_checkpoint(m_checkpoint, record);
+    } catch (const std::exception& e) {
+      // The run goes on (the previous checkpoint, if any, is still whole); the next interval tries again.
+      std::fprintf(stderr, "\nwinnow-run: the checkpoint was not written: %s\n", e.what());
+      m_last_checkpoint = std::chrono::steady_clock::now();
+      return;
+    }
+    m_last_checkpoint = std::chrono::steady_clock::now();
+    if (m_quiet) return;
+    std::fprintf(stderr, "\nwinnow-run: checkpoint %s: step %llu, t = %.3f s, %.1f MB in %.0f ms\n", m_checkpoint.c_str(),
+                 static_cast<unsigned long long>(record.scalar<std::uint64_t>("engine.steps")),
+                 record.scalar<double>("engine.time_s"), 1e-6 * static_cast<double>(bytes),
+                 1e3 * std::chrono::duration<double>(m_last_checkpoint - start).count());
+  }
   void on_progress(const experiment::Progress& p) override {
     if (m_quiet) return;
     const auto now = std::chrono::steady_clock::now();
@@ -49,7 +74,9 @@ class ConsoleProgress final : public experiment::ExperimentObserver {
 
  private:
   bool m_quiet;
-  std::chrono::steady_clock::time_point m_last{};
+  std::string m_checkpoint;
+  double m_interval;
+  std::chrono::steady_clock::time_point m_last{}, m_last_checkpoint;
 };
 
 // The curve summary (analysis::summarize_curve, as winnowd reports it) as the fit object of every
@@ -263,6 +290,17 @@ int run(const std::vector<std::string>& args) {
   app.add_flag("--json-schema", json_schema, "print the JSON Schema of an experiment file (docs/experiment.schema.json) and exit");
   bool repose = false;
   app.add_flag("--repose-test", repose, "pour the scenario's kernels from a funnel into a heap and measure its angle of repose instead");
+  std::string checkpoint_path, resume_path;
+  double checkpoint_interval_s = 300.0;
+  app.add_option("--checkpoint", checkpoint_path,
+                 "write the run's whole state to this file (HDF5, tmp + rename) every --checkpoint-interval of wall "
+                 "time; removed when the run has ended and its output is written");
+  app.add_option("--checkpoint-interval", checkpoint_interval_s, "seconds of wall time between checkpoints")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--resume", resume_path,
+                 "go on from this checkpoint of the same scenario (refused, naming what differs, for another); "
+                 "the result equals the uninterrupted run's bit for bit");
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend());
     app.parse(reversed);
@@ -316,7 +354,21 @@ int run(const std::vector<std::string>& args) {
   if (bulk) return bulk_density_test(config, bulk_kernels, bulk_periodic, quiet);
   if (repose) return repose_test(config, bulk_kernels, quiet);
 
-  ConsoleProgress progress(quiet);
+  std::optional<engine::StateRecord> resume_from;
+  if (!resume_path.empty()) {
+    try {
+      resume_from = archive::read_checkpoint(resume_path);
+      const auto at = experiment::check_checkpoint(*checked, *resume_from);
+      if (!quiet) {
+        std::fprintf(stderr, "winnow-run: resuming from %s: %s, step %llu, t = %.3f s\n", resume_path.c_str(),
+                     experiment::to_string(at.phase), static_cast<unsigned long long>(at.steps), at.simulated_s);
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "winnow-run: --resume " << resume_path << " is refused: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  ConsoleProgress progress(quiet, checkpoint_path, checkpoint_interval_s);
   if (!quiet) {
     const experiment::TimeStep ts = experiment::time_step(*checked);
     std::fprintf(stderr,
@@ -328,7 +380,7 @@ int run(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   experiment::ExperimentResult result;
   try {
-    result = experiment::run_experiment(*checked, progress);
+    result = experiment::run_experiment(*checked, progress, {}, resume_from ? &*resume_from : nullptr);
   } catch (const std::exception& e) {
     std::cerr << "\nwinnow-run: the run failed: " << e.what() << "\n";
     return 1;
@@ -351,6 +403,7 @@ int run(const std::vector<std::string>& args) {
     }
     std::filesystem::rename(temporary, final_path);
   }
+  if (!checkpoint_path.empty()) std::filesystem::remove(checkpoint_path);  // the run is complete
   if (!quiet) {
     const json fit = fit_json(result);
     std::cerr << "winnow-run: " << result.grain_count << " kernels, " << result.straw_count << " straws, "

@@ -4,3 +4,8 @@ add_executable(runner_tests result_lines_test.cpp)
 target_link_libraries(runner_tests PRIVATE winnow::runner GTest::gtest_main)
 winnow_target_defaults(runner_tests)
 gtest_discover_tests(runner_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# winnow-run SIGKILLed at random moments and resumed from its checkpoints (--checkpoint, --resume).
+add_test(NAME runner_checkpoint_kill COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_checkpoint_kill.sh)
+set_tests_properties(runner_checkpoint_kill PROPERTIES LABELS "unit" TIMEOUT 300
+  ENVIRONMENT "WINNOW_RUN=$<TARGET_FILE:winnow-run>")
