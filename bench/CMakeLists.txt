@@ -21,6 +21,11 @@ add_executable(winnow-thread-balance src/thread_balance.cpp)
 target_link_libraries(winnow-thread-balance PRIVATE winnow::engine winnow::experiment CLI11::CLI11)
 winnow_target_defaults(winnow-thread-balance)
 
+# What a checkpoint of an experiment costs (bytes, gather, write, read, resume): README "Checkpoints".
+add_executable(winnow-checkpoint-cost src/checkpoint_cost.cpp)
+target_link_libraries(winnow-checkpoint-cost PRIVATE winnow::experiment winnow::checkpoint CLI11::CLI11)
+winnow_target_defaults(winnow-checkpoint-cost)
+
 # A smoke run of every workload (seconds on one core: N = 5000 for 2000 steps, a 0.2 m straw box
 # for 1000 steps, no settling). One thread only: two OpenMP threads on a loaded 2-core CI machine
 # spin at barriers and take ~10x longer (bench/RESULTS.md).
