@@ -24,7 +24,7 @@ add_library(winnow::server ALIAS winnow_server)
 target_include_directories(winnow_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(winnow_server
   PUBLIC winnow::experiment nlohmann_json::nlohmann_json
-  PRIVATE winnow::idl winnow::archive winnow::config winnow::analysis spdlog::spdlog SQLite::SQLite3
+  PRIVATE winnow::idl winnow::archive winnow::checkpoint winnow::config winnow::analysis spdlog::spdlog SQLite::SQLite3
           CLI11::CLI11 Threads::Threads)
 target_compile_definitions(winnow_server PRIVATE WINNOW_VERSION="${PROJECT_VERSION}")
 winnow_target_defaults(winnow_server)

@@ -81,9 +81,10 @@ engine::StateField read_field(const H5::Group& group, const std::string& name) {
 
 }  // namespace
 
-std::uintmax_t write_checkpoint(const fs::path& file, const engine::StateRecord& record) {
+std::uintmax_t write_checkpoint(const fs::path& file, const engine::StateRecord& record, const fs::path& temporaries) {
   H5::Exception::dontPrint();
-  const fs::path temporary = file.string() + ".tmp";
+  const fs::path temporary =
+      temporaries.empty() ? fs::path(file.string() + ".tmp") : temporaries / (file.filename().string() + ".tmp");
   std::error_code ignored;
   fs::remove(temporary, ignored);
   try {
@@ -106,6 +107,7 @@ std::uintmax_t write_checkpoint(const fs::path& file, const engine::StateRecord&
     detail::sync_file(temporary);
     fs::rename(temporary, file);
     sync_folder(file.has_parent_path() ? file.parent_path() : fs::path("."));
+    if (!temporaries.empty()) sync_folder(temporaries);
   } catch (const fs::filesystem_error& e) {
     fs::remove(temporary, ignored);
     throw std::runtime_error("cannot write checkpoint " + file.string() + ": " + e.what());

@@ -15,8 +15,23 @@ using Clock = std::chrono::steady_clock;
 // Collects the engine's callbacks and forwards them to the sink at most once per interval.
 class RateLimitedObserver final : public experiment::ExperimentObserver {
  public:
-  RateLimitedObserver(JobSink& sink, std::chrono::duration<double> interval, archive::JobRecord& record)
-      : m_sink(sink), m_interval(interval), m_record(record), m_start(Clock::now()) {}
+  RateLimitedObserver(JobSink& sink, std::chrono::duration<double> interval, archive::JobRecord& record,
+                      const Checkpointing& checkpoints)
+      : m_sink(sink), m_interval(interval), m_record(record), m_checkpoints(checkpoints), m_start(Clock::now()),
+        m_last_checkpoint(m_start) {}
+
+  bool checkpoint_due() override {
+    return m_checkpoints.interval_s > 0.0 && m_checkpoints.write &&
+           Clock::now() - m_last_checkpoint >= std::chrono::duration<double>(m_checkpoints.interval_s);
+  }
+  bool checkpoint_on_stop() const override {
+    return m_checkpoints.interval_s > 0.0 && m_checkpoints.write && m_checkpoints.keep_on_stop &&
+           m_checkpoints.keep_on_stop();
+  }
+  void on_checkpoint(const engine::StateRecord& checkpoint) override {
+    m_checkpoints.write(checkpoint);
+    m_last_checkpoint = Clock::now();
+  }
 
   void on_progress(const experiment::Progress& progress) override {
     m_last = progress;
@@ -68,7 +83,8 @@ class RateLimitedObserver final : public experiment::ExperimentObserver {
   JobSink& m_sink;
   std::chrono::duration<double> m_interval;
   archive::JobRecord& m_record;
-  Clock::time_point m_start;
+  const Checkpointing& m_checkpoints;
+  Clock::time_point m_start, m_last_checkpoint;
   Clock::time_point m_last_report{};
   experiment::Progress m_last{};
   std::size_t m_sent = 0;
@@ -109,12 +125,13 @@ archive::FitRecord fit_record(const std::vector<double>& t_s, const std::vector<
 }
 
 RunOutcome run_job(const experiment::ValidExperiment& checked, JobSink& sink, std::stop_token stop,
-                   std::chrono::duration<double> report_interval) {
+                   std::chrono::duration<double> report_interval, const Checkpointing& checkpoints) {
   const experiment::ExperimentConfig& config = checked;
   RunOutcome outcome;
   auto& record = outcome.record;
-  RateLimitedObserver observer(sink, report_interval, record);
-  const experiment::ExperimentResult result = experiment::run_experiment(checked, observer, stop);
+  RateLimitedObserver observer(sink, report_interval, record, checkpoints);
+  const experiment::ExperimentResult result =
+      experiment::run_experiment(checked, observer, stop, checkpoints.resume_from);
   // The result's curve is authoritative (the increments are the same points).
   record.t_s.clear();
   record.fraction.clear();

@@ -89,6 +89,7 @@ void apply_json(const json& document, ServerConfig& config, std::vector<std::str
   read_field(document, "max_snapshot_bytes", config.max_snapshot_bytes, errors);
   read_field(document, "max_attempts", config.max_attempts, errors);
   read_field(document, "archive_retry_s", config.archive_retry_s, errors);
+  read_field(document, "checkpoint_interval_s", config.checkpoint_interval_s, errors);
   read_field(document, "share_work", config.share_work, errors);
   read_field(document, "claim_settle_s", config.claim_settle_s, errors);
 }
@@ -119,6 +120,8 @@ std::vector<std::string> validate(const ServerConfig& c) {
   require(c.max_attempts >= 1 && c.max_attempts <= 1000, "max_attempts = " + std::to_string(c.max_attempts),
           "1..1000");
   require(c.archive_retry_s >= 0 && c.archive_retry_s <= 86400, "archive_retry_s", "0..86400");
+  require(c.checkpoint_interval_s >= 0 && c.checkpoint_interval_s <= 86400,
+          "checkpoint_interval_s = " + json(c.checkpoint_interval_s).dump(), "0 (off) .. 86400 seconds");
   require(c.claim_settle_s >= 0 && c.claim_settle_s <= 10, "claim_settle_s", "0..10");
   return errors;
 }
@@ -146,6 +149,7 @@ json to_json(const ServerConfig& c) {
               {"max_snapshot_bytes", c.max_snapshot_bytes},
               {"max_attempts", c.max_attempts},
               {"archive_retry_s", c.archive_retry_s},
+              {"checkpoint_interval_s", c.checkpoint_interval_s},
               {"share_work", c.share_work},
               {"claim_settle_s", c.claim_settle_s}};
 }

@@ -3,6 +3,7 @@
 
 #include "server_support.hpp"
 
+#include "winnow/archive/checkpoint.hpp"
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/server/job_runner.hpp"
 
@@ -18,6 +19,10 @@ namespace winnow::server {
 namespace fs = std::filesystem;
 
 namespace {
+
+fs::path checkpoint_path(const ServerConfig& config, const std::string& job_id) {
+  return config.archive_dir / (job_id + ".ckpt");
+}
 
 /// The engine's reports of one job, straight onto the bus (Cyclone's writers are thread-safe).
 class BusSink final : public JobSink {
@@ -129,6 +134,38 @@ std::optional<std::string> WorkerPool::archive(Job& job, const archive::JobRecor
   }
 }
 
+std::optional<engine::StateRecord> WorkerPool::load_checkpoint(const Job& job) {
+  const fs::path path = checkpoint_path(m_config, job.id);
+  std::error_code ignored;
+  if (!fs::exists(path, ignored)) {
+    if (job.attempt > 1) m_log.info("job {}: no checkpoint at {}; starts from the beginning", job.id, path.string());
+    return std::nullopt;
+  }
+  try {
+    engine::StateRecord record = m_archive.run([&] { return archive::read_checkpoint(path); }).get();
+    const auto at = experiment::check_checkpoint(*job.config, record);
+    m_log.info("job {} resumes from its checkpoint {}: {}, step {}, t = {:.3f} s", job.id, path.string(),
+               experiment::to_string(at.phase), at.steps, at.simulated_s);
+    return record;
+  } catch (const std::exception& e) {
+    m_log.warn("job {}: checkpoint {} is not used ({}); starts from the beginning", job.id, path.string(),
+               shown(e.what(), 400));
+    remove_checkpoint(job);
+    return std::nullopt;
+  }
+}
+
+void WorkerPool::remove_checkpoint(const Job& job) {
+  std::error_code error;
+  if (fs::remove(checkpoint_path(m_config, job.id), error)) {
+    try {
+      archive::sync_folder(m_config.archive_dir);
+    } catch (const std::exception& e) {
+      m_log.warn("job {}: {}", job.id, e.what());
+    }
+  }
+}
+
 void WorkerPool::run_one(Job& job) {
   if (job.stop_reason() != StopReason::none) {
     // Asked to stop between the queue and here (a shutdown; a hand-over): ended as asked, never
@@ -141,9 +178,50 @@ void WorkerPool::run_one(Job& job) {
   const std::string started = utc_now();
   m_log.info("running job {} (attempt {})", job.id, job.attempt);
   BusSink sink(m_bus, job);
+  // Checkpoints (README "Checkpoints of a running job"): written through the HDF5 thread.
+  Checkpointing checkpoints;
+  std::optional<engine::StateRecord> resume;
+  const fs::path checkpoint_file = checkpoint_path(m_config, job.id);
+  if (m_config.checkpoint_interval_s > 0.0) {
+    resume = load_checkpoint(job);
+    checkpoints.interval_s = m_config.checkpoint_interval_s;
+    checkpoints.resume_from = resume ? &*resume : nullptr;
+    checkpoints.keep_on_stop = [&job] {
+      const StopReason why = job.stop_reason();
+      return why == StopReason::shutdown || why == StopReason::handover;
+    };
+    checkpoints.write = [&](const engine::StateRecord& record) {
+      const auto start = Clock::now();
+      try {
+        const auto bytes = m_archive.run([&] {
+          return archive::write_checkpoint(checkpoint_file, record, m_temporaries.path());
+        }).get();
+        m_log.debug("job {}: checkpoint at step {} ({:.1f} MB in {:.0f} ms)", job.id,
+                    record.scalar<std::uint64_t>("engine.steps"), 1e-6 * static_cast<double>(bytes),
+                    1e3 * std::chrono::duration<double>(Clock::now() - start).count());
+      } catch (const std::exception& e) {
+        // The run goes on; the checkpoint before (if any) is still whole.
+        m_log.warn("job {}: checkpoint not written: {}", job.id, shown(e.what(), 400));
+      }
+    };
+  }
   try {
-    RunOutcome outcome = run_job(*job.config, sink, job.stop.get_token(),
-                                 std::chrono::duration<double>(m_config.status_interval_s));
+    const auto run = [&] {
+      return run_job(*job.config, sink, job.stop.get_token(), std::chrono::duration<double>(m_config.status_interval_s),
+                     checkpoints);
+    };
+    RunOutcome outcome;
+    try {
+      outcome = run();
+    } catch (const engine::InvalidState& e) {
+      // The engine's part of the checkpoint does not restore (checked before any step).
+      if (checkpoints.resume_from == nullptr) throw;
+      m_log.warn("job {}: checkpoint {} is not used ({}); starts from the beginning", job.id, checkpoint_file.string(),
+                 shown(e.what(), 400));
+      remove_checkpoint(job);
+      checkpoints.resume_from = nullptr;
+      outcome = run();
+    }
     if (outcome.cancelled) {
       switch (m_ledger.end_stopped(job)) {
         case StopReason::handover:
@@ -151,6 +229,7 @@ void WorkerPool::run_one(Job& job) {
           break;
         case StopReason::cancel:
           m_log.info("job {} cancelled after {:.2f} s", job.id, outcome.record.wall_s);
+          remove_checkpoint(job);
           break;
         case StopReason::shutdown:
         case StopReason::none:
@@ -179,9 +258,11 @@ void WorkerPool::run_one(Job& job) {
         } else {
           m_log.error("job {} failed: {}", job.id, error);
           m_ledger.finish(job, JobState::failed, "failed: " + error);
+          remove_checkpoint(job);
         }
         return;
       }
+      remove_checkpoint(job);  // the archive holds the result now
       const std::string path = std::filesystem::absolute(*archived).string();
       m_ledger.finish(job, JobState::done, "", &record, path);
       m_log.info("job {} done in {:.2f} s ({} steps, {:.0f} steps/s), t80 = {:.3f} s, archive {}", job.id,
@@ -193,6 +274,7 @@ void WorkerPool::run_one(Job& job) {
     const std::string why = std::string("failed: ") + e.what();
     m_log.error("job {} {}", job.id, why);
     m_ledger.finish(job, JobState::failed, why);
+    remove_checkpoint(job);  // it would fail the same way again
   }
 }
 

@@ -2,7 +2,11 @@
 #pragma once
 // The workers: threads that take the next job off the ledger's queue and run it (run_job on this
 // thread with the job's stop token), stream its progress and curve onto the bus, archive a
-// finished run through the one HDF5 thread and end the job through the ledger. Nothing a job
+// finished run through the one HDF5 thread and end the job through the ledger. With
+// checkpoint_interval_s, a running job's state goes to `<archive_dir>/<id>.ckpt` (through the HDF5
+// thread) every interval and when the job is stopped by a drain, shutdown or hand-over; the next
+// run of the job (after a restart, a requeue, a takeover by a server sharing the folder) resumes
+// from it, and it is removed once the job has ended (done and archived, cancelled, failed). Nothing a job
 // throws leaves a worker (a journal or disk error would otherwise end the process through
 // std::terminate): it fails that job, and the worker takes the next.
 
@@ -47,6 +51,10 @@ class WorkerPool {
   /// Archives a finished run; returns its path, or nullopt with `error` set when it cannot be kept
   /// (config.archive_retry_s spent) or `stopped` set when the job was asked to stop meanwhile.
   std::optional<std::string> archive(Job& job, const archive::JobRecord& record, std::string& error, bool& stopped);
+  /// The job's checkpoint in the archive folder (`<id>.ckpt`), when there is one of this job that
+  /// this build reads; logs which, or why it is not used (then it is removed).
+  std::optional<engine::StateRecord> load_checkpoint(const Job& job);
+  void remove_checkpoint(const Job& job);
 
   const ServerConfig& m_config;
   JobLedger& m_ledger;

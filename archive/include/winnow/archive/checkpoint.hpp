@@ -17,8 +17,12 @@
 namespace winnow::archive {
 
 /// Writes `record` to `file` (tmp, seal, fsync, rename, fsync of the folder); returns the bytes
-/// written. Throws std::runtime_error naming the file on any I/O error (the temporary removed).
-std::uintmax_t write_checkpoint(const std::filesystem::path& file, const engine::StateRecord& record);
+/// written. The temporary is `<file>.tmp`, or `<temporaries>/<file name>.tmp` (a TemporaryFolder
+/// in the same folder: writers sharing the folder never share a temporary, and one a dead writer
+/// left is cleaned with its folder). Throws std::runtime_error naming the file on any I/O error
+/// (the temporary removed).
+std::uintmax_t write_checkpoint(const std::filesystem::path& file, const engine::StateRecord& record,
+                                const std::filesystem::path& temporaries = {});
 
 /// Reads a checkpoint written by write_checkpoint. Throws std::runtime_error naming the file and
 /// what is wrong (missing, not sealed, a seal that fails, not a checkpoint, a dataset of another

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <stop_token>
 #include <string>
@@ -39,9 +40,22 @@ struct RunOutcome {
   archive::JobRecord record;  ///< curve, fit, straw passes, snapshots, counts, wall time
 };
 
-/// Throws what run_experiment throws (std::bad_alloc, the engine's own checks, …).
+/// The checkpoints of a run (experiment.hpp "Checkpoints"): how often, where they go, and the one
+/// to go on from.
+struct Checkpointing {
+  double interval_s = 0.0;  ///< wall time between checkpoints (at the end of a sample interval); 0 = none
+  /// Writes one; what goes wrong is the writer's to report, the run goes on.
+  std::function<void(const engine::StateRecord&)> write;
+  /// Asked when the run stops early: whether to write where it stopped (a drain, not a cancel).
+  std::function<bool()> keep_on_stop;
+  const engine::StateRecord* resume_from = nullptr;  ///< a checkpoint of this job (check_checkpoint passed)
+};
+
+/// Throws what run_experiment throws (std::bad_alloc, the engine's own checks, a checkpoint that
+/// does not restore: engine::InvalidState, …). A resumed run's record holds the whole curve and
+/// every snapshot; its wall_s is this run's alone.
 RunOutcome run_job(const experiment::ValidExperiment& checked, JobSink& sink, std::stop_token stop,
-                   std::chrono::duration<double> report_interval);
+                   std::chrono::duration<double> report_interval, const Checkpointing& checkpoints = {});
 
 /// The curve's summary (analysis::summarize_curve, as winnow-run reports it): both model fits and
 /// the raw t_0.5, t_0.8, t_0.9; NaN where a value is not defined. Never throws.

@@ -50,6 +50,10 @@ struct ServerConfig {
   /// fsync) keeps its result in memory and is archived again, 1 s, 2 s, 4 s … 30 s apart, for this
   /// long; only then is the job failed, naming the error (README "Faults").
   double archive_retry_s = 600.0;
+  /// A running job's whole state is written to `<archive_dir>/<id>.ckpt` every this many seconds
+  /// of wall time and when the server stops it (drain, shutdown, hand-over); a job that runs again
+  /// (restart, requeue, takeover with a shared archive folder) resumes from it. 0 = off.
+  double checkpoint_interval_s = 300.0;
   bool share_work = true;             ///< elect one owner per job through JobClaim (README "Several servers on one domain")
   double claim_settle_s = 0.3;        ///< a bid is decided this long after it is written (the others' bids arrive)
 
