@@ -6,6 +6,7 @@
 #include "winnow/config/experiment_json.hpp"
 #include "winnow/server/job_runner.hpp"
 #include "winnow/server/request_mapping.hpp"
+#include "winnow/server/server_config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -212,6 +213,33 @@ void expect_same(const archive::ModelFitRecord& record, const analysis::CurveFit
   EXPECT_EQ(record.rmse, fit.rmse);
   EXPECT_EQ(record.t80_fit_s, fit.t80_fit_s.value_or(NAN));
   EXPECT_EQ(record.converged, fit.converged);
+}
+
+TEST(ServerConfig, CheckpointIntervalIsSecondsOfWallTimeOrOff) {
+  // Default 5 min (issue 11); 0 turns checkpoints off; a test's 0.5 s is allowed; a negative
+  // interval, or one past a day, is an error naming the field and its range.
+  EXPECT_EQ(ServerConfig{}.checkpoint_interval_s, 300.0);
+  EXPECT_EQ(default_config_json().at("checkpoint_interval_s"), 300.0);
+  for (double ok : {0.0, 0.5, 300.0, 86400.0}) {
+    ServerConfig c;
+    std::vector<std::string> errors;
+    apply_json(nlohmann::json{{"checkpoint_interval_s", ok}}, c, errors);
+    EXPECT_TRUE(errors.empty());
+    EXPECT_EQ(c.checkpoint_interval_s, ok);
+    EXPECT_TRUE(validate(c).empty()) << ok;
+  }
+  for (double bad : {-1.0, 86401.0}) {
+    ServerConfig c;
+    c.checkpoint_interval_s = bad;
+    const auto errors = validate(c);
+    ASSERT_EQ(errors.size(), 1u);
+    EXPECT_EQ(errors[0], "checkpoint_interval_s = " + nlohmann::json(bad).dump() + ": expected 0 (off) .. 86400 seconds");
+  }
+  ServerConfig c;
+  std::vector<std::string> errors;
+  apply_json(nlohmann::json{{"checkpoint_interval_s", "5 min"}}, c, errors);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "checkpoint_interval_s: expected a number");
 }
 
 TEST(FitRecord, IsTheCurveSummary) {

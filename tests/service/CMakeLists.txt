@@ -84,6 +84,7 @@ set(_service_tests
   shared_archive_dir:144
   bus_fuzz:160
   split_verdict:161
+  checkpoint_kill:180
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
