@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 
@@ -63,10 +64,43 @@ void read_slots(const StateRecord& in, const std::string& prefix, std::vector<st
   }
 }
 
+// The per-body motion arrays by field name, one list for state() and restore(): a new one is
+// named here once.
+template <class Spheres, class Visit>
+void sphere_motion(Spheres& sp, Visit&& visit) {
+  visit("engine.spheres.x", sp.x), visit("engine.spheres.v", sp.v), visit("engine.spheres.w", sp.w);
+  visit("engine.spheres.force", sp.force), visit("engine.spheres.torque", sp.torque);
+  visit("engine.spheres.external", sp.external), visit("engine.spheres.x_at_build", sp.x_at_build);
+}
+template <class Straws, class Visit>
+void node_motion(Straws& st, Visit&& visit) {
+  visit("engine.nodes.x", st.x), visit("engine.nodes.v", st.v), visit("engine.nodes.force", st.force);
+  visit("engine.nodes.external", st.external), visit("engine.nodes.x_at_build", st.x_at_build);
+  visit("engine.nodes.spin", st.spin), visit("engine.nodes.spin_torque", st.spin_torque);
+  visit("engine.nodes.twist", st.twist);
+}
+
+// One motion array into the record (a Vec3 array as 3 columns) and back, finite, `rows` rows.
+template <class T>
+void put_motion(StateRecord& out, const char* name, const std::vector<T>& values) {
+  if constexpr (std::is_same_v<T, Vec3>) {
+    out.put(name, state_fields::flatten(values), 3);
+  } else {
+    out.put(name, values);
+  }
+}
+template <class T>
+void read_motion(const StateRecord& in, const char* name, std::size_t rows, std::vector<T>& values) {
+  if constexpr (std::is_same_v<T, Vec3>) {
+    state_fields::read_vec3(in, name, rows, values.data());
+  } else {
+    values = state_fields::finite(in, name, 1, rows);
+  }
+}
+
 }  // namespace
 
 StateRecord Simulation::state() const {
-  using state_fields::flatten;
   const SimulationState& s = *m_state;
   for (const StrawModel& m : s.straws.models) {
     if (m.clamped_start || m.clamped_end) {
@@ -86,13 +120,7 @@ StateRecord Simulation::state() const {
 
   const SphereStore& sp = s.spheres;
   out.put("engine.spheres.id", sp.id);
-  out.put("engine.spheres.x", flatten(sp.x), 3);
-  out.put("engine.spheres.v", flatten(sp.v), 3);
-  out.put("engine.spheres.w", flatten(sp.w), 3);
-  out.put("engine.spheres.force", flatten(sp.force), 3);
-  out.put("engine.spheres.torque", flatten(sp.torque), 3);
-  out.put("engine.spheres.external", flatten(sp.external), 3);
-  out.put("engine.spheres.x_at_build", flatten(sp.x_at_build), 3);
+  sphere_motion(sp, [&](const char* name, const auto& field) { put_motion(out, name, field); });
   put_slots(out, "engine.spheres.slot", sp.slots);
   if (sp.rolling) {
     std::vector<double> rolling;
@@ -104,15 +132,8 @@ StateRecord Simulation::state() const {
 
   const StrawStore& st = s.straws;
   out.put("engine.straws.id", st.id);
-  out.put("engine.nodes.x", flatten(st.x), 3);
-  out.put("engine.nodes.v", flatten(st.v), 3);
-  out.put("engine.nodes.force", flatten(st.force), 3);
-  out.put("engine.nodes.external", flatten(st.external), 3);
-  out.put("engine.nodes.x_at_build", flatten(st.x_at_build), 3);
+  node_motion(st, [&](const char* name, const auto& field) { put_motion(out, name, field); });
   out.put("engine.nodes.fixed", st.fixed);
-  out.put("engine.nodes.spin", st.spin);
-  out.put("engine.nodes.spin_torque", st.spin_torque);
-  out.put("engine.nodes.twist", st.twist);
   put_slots(out, "engine.segments.slot", st.seg_slots);
 
   s.pairs.save(out, sp.rolling);
@@ -146,13 +167,7 @@ void Simulation::restore(const StateRecord& in) {
   for (std::size_t i = 0; i < sphere_ids.size(); ++i) order[i] = index_of_id.at(sphere_ids[i]);
   sp.permute(order, s.threads);
   const std::size_t n = sp.size();
-  f::read_vec3(in, "engine.spheres.x", n, sp.x.data());
-  f::read_vec3(in, "engine.spheres.v", n, sp.v.data());
-  f::read_vec3(in, "engine.spheres.w", n, sp.w.data());
-  f::read_vec3(in, "engine.spheres.force", n, sp.force.data());
-  f::read_vec3(in, "engine.spheres.torque", n, sp.torque.data());
-  f::read_vec3(in, "engine.spheres.external", n, sp.external.data());
-  f::read_vec3(in, "engine.spheres.x_at_build", n, sp.x_at_build.data());
+  sphere_motion(sp, [&](const char* name, auto& field) { read_motion(in, name, n, field); });
   read_slots(in, "engine.spheres.slot", sp.slots);
   if (sp.rolling) {
     const auto& rolling = f::finite(in, "engine.spheres.slot_rolling", vec3_slots(sphere_slot_count), n);
@@ -180,15 +195,8 @@ void Simulation::restore(const StateRecord& in) {
   }
   st.erase(drop);
   const std::size_t nodes = st.node_count();
-  f::read_vec3(in, "engine.nodes.x", nodes, st.x.data());
-  f::read_vec3(in, "engine.nodes.v", nodes, st.v.data());
-  f::read_vec3(in, "engine.nodes.force", nodes, st.force.data());
-  f::read_vec3(in, "engine.nodes.external", nodes, st.external.data());
-  f::read_vec3(in, "engine.nodes.x_at_build", nodes, st.x_at_build.data());
+  node_motion(st, [&](const char* name, auto& field) { read_motion(in, name, nodes, field); });
   st.fixed = f::flags(in, "engine.nodes.fixed", nodes);
-  st.spin = f::finite(in, "engine.nodes.spin", 1, nodes);
-  st.spin_torque = f::finite(in, "engine.nodes.spin_torque", 1, nodes);
-  st.twist = f::finite(in, "engine.nodes.twist", 1, nodes);
   read_slots(in, "engine.segments.slot", st.seg_slots);
 
   s.time = f::finite(in, "engine.time_s", 1, 1)[0];
