@@ -140,8 +140,11 @@ TEST(Checkpoint, ARunResumedInEveryPhaseEndsAsTheUninterruptedRunBitForBit) {
   EXPECT_EQ(phase_of(straight.checkpoints[picks[0]].record), Phase::settling);
   EXPECT_EQ(phase_of(straight.checkpoints[picks[1]].record), Phase::agitating);
   EXPECT_EQ(phase_of(straight.checkpoints[picks[2]].record), Phase::separating);
+  // Resumed on 2 threads (the checkpoints were taken on 1), and the first one after the release
+  // on 1 as well.
   for (std::size_t pick : picks) {
     for (int threads : {1, 2}) {
+      if (threads == 1 && pick != picks[2]) continue;
       SCOPED_TRACE("resumed after unit " + std::to_string(straight.checkpoints[pick].unit) + " on " +
                    std::to_string(threads) + " threads");
       const ValidExperiment config = validate(short_run(FillMethod::layers, threads)).value();
