@@ -8,7 +8,7 @@
 # checkpoint is gone once the job is archived. Prints the time from each SIGKILL to the job's
 # progress past its checkpoint on the restarted server.
 source "$(dirname "$0")/common.sh"
-jq '.settings.duration_s = 1.5' "$tiny" >"$work/job.json"
+jq '.settings.duration_s = 4.0' "$tiny" >"$work/job.json"
 jq -n '{checkpoint_interval_s: 0.5, max_attempts: 10}' >"$work/server.json"
 now() { date +%s.%N; }
 steps_of() { client --timeout 5 status "$1" --json 2>/dev/null | jq -r '.steps // 0' || echo 0; }
