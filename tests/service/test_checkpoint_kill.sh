@@ -5,11 +5,12 @@
 # newest checkpoint (the log line names the step, each later than the one before) and its archived
 # curve and straw passes equal those of the same job run without a kill, bit for bit; a planted
 # cut checkpoint is not used (a log line says why) and the job starts over, to the same curve; the
-# checkpoint is gone once the job is archived. Prints the time from each SIGKILL to the job's
+# checkpoint is gone once the job is archived; a drain (SIGTERM, drain_timeout_s 0) writes one
+# where it stopped the job, which resumes from it after the restart. Prints the time from each SIGKILL to the job's
 # progress past its checkpoint on the restarted server.
 source "$(dirname "$0")/common.sh"
 jq '.settings.duration_s = 4.0' "$tiny" >"$work/job.json"
-jq -n '{checkpoint_interval_s: 0.5, max_attempts: 10}' >"$work/server.json"
+jq -n '{checkpoint_interval_s: 0.5, max_attempts: 10, drain_timeout_s: 0}' >"$work/server.json"
 now() { date +%s.%N; }
 steps_of() { client --timeout 5 status "$1" --json 2>/dev/null | jq -r '.steps // 0' || echo 0; }
 # The archived curve and straw passes of job ID in folder DIR, every double printed exactly.
@@ -69,3 +70,19 @@ grep -q "job $id resumes" "$work/s1/winnowd.log" && fail "the job resumed from t
 diff <(archived "$work/s1" plain) <(archived "$work/s1" "$id") >"$work/diff.txt" ||
   fail "the restarted job's curve differs: $(head "$work/diff.txt")"
 note "checkpoint kill ok: $(grep "job planted: checkpoint" "$work/s1/winnowd.log" | tail -1 | cut -c1-200)"
+
+# A drain (SIGTERM) writes a checkpoint where it interrupts the job; after the restart it resumes
+# from there (a later step than any interval's checkpoint could be: the log line says which).
+id=drained
+client --timeout 300 submit --id "$id" --file "$work/job.json" --wait >"$work/drained.txt" 2>&1 &
+submitter=$!
+wait_state "$id" running 60
+sleep 1.2
+kill -TERM "$server_pid"; wait "$server_pid" 2>/dev/null || true
+[[ -f $work/s1/$id.ckpt ]] || fail "the drain left no checkpoint of $id"
+start_server s1 --workers 1 --config "$work/server.json"
+wait_log "$work/s1/winnowd.log" "job $id resumes from its checkpoint" 1 60
+wait "$submitter" || fail "the drained job did not end: $(cat "$work/drained.txt")"
+diff <(archived "$work/s1" plain) <(archived "$work/s1" "$id") >"$work/diff.txt" ||
+  fail "the drained and resumed job's curve differs: $(head "$work/diff.txt")"
+note "drain: $(grep "job $id resumes" "$work/s1/winnowd.log" | sed -E 's/.*(step [0-9]+).*/\1/')"
