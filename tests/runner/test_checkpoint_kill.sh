@@ -5,7 +5,7 @@
 # line and bit for bit (the JSON numbers are printed exactly; only wall_s and steps_per_s may
 # differ); every resume starts later than the one before; a cut checkpoint and a checkpoint of
 # another scenario are refused (exit 2) with the reason. The scenario is the small preset's crop
-# and box with a thin bed and short phases (about 6 s a run; killed after 0.4–0.9 s each time).
+# and box with a thin bed and short phases (about 6 s a run; killed at a random moment after its first checkpoint).
 set -euo pipefail
 run=${WINNOW_RUN:?WINNOW_RUN is the winnow-run binary}
 work=$(mktemp -d)
@@ -32,10 +32,14 @@ for attempt in 1 2 3 4 5 6 7 8; do
   if [[ -f $ck ]]; then
     resume=(--resume "$ck")
   fi
+  touch "$work/started"
   "$run" "${args[@]}" "${resume[@]}" 2>>"$work/log" &
   pid=$!
   if ((kills < 3)); then
-    sleep "0.$((4 + RANDOM % 6))"
+    # A checkpoint of this run first (on a loaded machine one may take longer than the sleep), so
+    # that the next resume must start later than this one; then a random moment.
+    for _ in $(seq 200); do [[ $ck -nt $work/started || -f $work/resumed.jsonl ]] && break; sleep 0.05; done
+    sleep "0.$((RANDOM % 6))"
     if kill -KILL "$pid" 2>/dev/null; then
       kills=$((kills + 1))
       echo "killed attempt $attempt" >>"$work/log"

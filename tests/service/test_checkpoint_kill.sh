@@ -16,6 +16,7 @@ steps_of() { client --timeout 5 status "$1" --json 2>/dev/null | jq -r '.steps /
 # The archived curve and straw passes of job ID in folder DIR, every double printed exactly.
 archived() { h5dump -m %.17g -d "/job/$2/curve" -d "/job/$2/straw_passed" "$1/$2.h5" | grep -v -e DATASET -e HDF5 -e GROUP; }
 
+touch "$work/started"
 start_server s1 --workers 1 --config "$work/server.json"
 client --timeout 120 submit --id plain --file "$work/job.json" --wait >"$work/plain.txt" 2>&1 ||
   fail "the uninterrupted job: $(cat "$work/plain.txt")"
@@ -29,11 +30,14 @@ last_step=0 resumes=0
 for kill in 1 2 3; do
   wait_state "$id" running 60
   wait_log "$work/s1/winnowd.log" "running job $id" "$kill" 60
-  sleep "$((1 + RANDOM % 2)).$((RANDOM % 10))"
-  [[ -f $work/s1/$id.ckpt ]] || fail "no checkpoint of $id after kill $((kill - 1)) and a second of running"
+  # A checkpoint of this run first (so that the next resume must start later), then a random moment.
+  for _ in $(seq "$(scaled 600)"); do [[ $work/s1/$id.ckpt -nt $work/started ]] && break; sleep 0.05; done
+  [[ $work/s1/$id.ckpt -nt $work/started ]] || fail "no checkpoint of $id after kill $((kill - 1)) in 30 s of running"
+  sleep "$((RANDOM % 2)).$((RANDOM % 10))"
   killed_at=$(now)
   kill -KILL "$server_pid"; wait "$server_pid" 2>/dev/null || true
   note "kill $kill of the server during job $id"
+  touch "$work/started"
   start_server s1 --workers 1 --config "$work/server.json"
   resumes=$((resumes + 1))
   wait_log "$work/s1/winnowd.log" "job $id resumes from its checkpoint" "$resumes" 60
