@@ -83,8 +83,9 @@ engine::StateField read_field(const H5::Group& group, const std::string& name) {
 
 std::uintmax_t write_checkpoint(const fs::path& file, const engine::StateRecord& record, const fs::path& temporaries) {
   H5::Exception::dontPrint();
-  const fs::path temporary =
-      temporaries.empty() ? fs::path(file.string() + ".tmp") : temporaries / (file.filename().string() + ".tmp");
+  // In a writer's own folder the file's own name is unique enough, and no longer than it (a job id
+  // of the longest length, archive.hpp file_name_overhead_bytes, still fits).
+  const fs::path temporary = temporaries.empty() ? fs::path(file.string() + ".tmp") : temporaries / file.filename();
   std::error_code ignored;
   fs::remove(temporary, ignored);
   try {

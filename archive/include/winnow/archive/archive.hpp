@@ -144,8 +144,8 @@ class ArchiveExists : public std::runtime_error {
 
 [[nodiscard]] std::filesystem::path archive_path(const std::filesystem::path& dir, const std::string& job_id);
 
-/// The file names of one job's archive are "<id>.h5", its XDMF sidecar "<id>.xmf", while it is
-/// written "<id>.h5.tmp" (in a TemporaryFolder), a corrupt one moved aside "corrupt/<id>.h5[.N]"
+/// The file names of one job's archive are "<id>.h5", its XDMF sidecar "<id>.xmf", its checkpoint
+/// while it runs "<id>.ckpt" (winnowd), while it is written "<id>.h5.tmp" (in a TemporaryFolder), a corrupt one moved aside "corrupt/<id>.h5[.N]"
 /// (N ≤ 99), and, from builds before the temporary folders, ".<id>.h5.tmp": the longest is the id
 /// plus this many bytes.
 inline constexpr std::size_t file_name_overhead_bytes = 8;

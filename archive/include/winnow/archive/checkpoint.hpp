@@ -17,7 +17,7 @@
 namespace winnow::archive {
 
 /// Writes `record` to `file` (tmp, seal, fsync, rename, fsync of the folder); returns the bytes
-/// written. The temporary is `<file>.tmp`, or `<temporaries>/<file name>.tmp` (a TemporaryFolder
+/// written. The temporary is `<file>.tmp`, or `<temporaries>/<file name>` (a TemporaryFolder
 /// in the same folder: writers sharing the folder never share a temporary, and one a dead writer
 /// left is cleaned with its folder). Throws std::runtime_error naming the file on any I/O error
 /// (the temporary removed).
