@@ -55,7 +55,7 @@ wait "$submitter" || fail "the waiting client did not get the result (exit $?): 
 [[ ! -e $work/s1/$id.ckpt ]] || fail "the archived job's checkpoint is left"
 diff <(archived "$work/s1" plain) <(archived "$work/s1" "$id") >"$work/diff.txt" ||
   fail "the resumed job's curve differs from the uninterrupted one: $(head "$work/diff.txt")"
-points=$(h5dump -H -d "/job/$id/curve" "$work/s1/$id.h5" | grep -o 'DATASPACE  SIMPLE { ( [0-9]*' | grep -o '[0-9]*$')
+points=$(h5dump -H -d "/job/$id/curve" "$work/s1/$id.h5" | grep -o 'DATASPACE  SIMPLE { ( [0-9]*' | grep -o '[0-9]*$' | head -1)
 note "curve of $points points and straw passes equal bit for bit after 3 kills"
 
 # A planted cut checkpoint: not used, said so, the job starts over and ends with the same curve.
