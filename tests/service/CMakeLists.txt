@@ -78,6 +78,8 @@ set(_service_tests
   shared_archive_dir:144
   bus_fuzz:160
   split_verdict:161
+  work_stealing:190
+  drain_handoff:191
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# A draining server hands its queued jobs to the others at once (issue 11; README "Several
+# servers on one domain", rule "offers"). Two servers with one worker each: A runs a long job
+# (~20 s), B a shorter one (~6 s), and short jobs queue on both. SIGTERM to A (drain_timeout_s
+# 60, so its drain lasts until its long job ends): B accepts every job queued on A within 3 s,
+# while B's own worker is still busy (so this is the drain's offer, not an idle server's), and
+# finishes them before A's long job is done, i.e. well before A's drain ends. A finishes its long
+# job and exits 0; its journal says handed_over for each moved job; every job runs once. Before
+# the offers A kept its queued jobs until it exited, and B took them over only then.
+source "$(dirname "$0")/common.sh"
+echo '{"drain_timeout_s": 60.0}' >"$work/config.json"
+declare -A pid
+start_server s1 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s1]=$server_pid
+start_server s2 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s2]=$server_pid
+wait_peers s1 s2
+client --timeout 20 submit --id hand-long --file "$tiny" --set settings.duration_s=60 >/dev/null
+wait_state hand-long running 30
+client --timeout 20 submit --id hand-mid --file "$tiny" --set settings.duration_s=15 >/dev/null
+wait_state hand-mid running 30
+ran_on() { client --timeout 5 status "$1" --json | jq -r .server_id; }
+a=$(ran_on hand-long); b=$(ran_on hand-mid)
+[[ $a != "$b" ]] || fail "both long jobs on $a (the second should go to the idle server)"
+n=6
+job_lines hand "$n" 1 >"$work/jobs.jsonl"
+client --timeout 120 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
+evaluator=$!
+servers+=("$evaluator")
+for i in $(seq "$n"); do wait_state "hand-$i" queued 30; done
+queued_on_a=()
+for i in $(seq "$n"); do [[ $(ran_on "hand-$i") == "$a" ]] && queued_on_a+=("hand-$i"); done
+((${#queued_on_a[@]} >= 1)) || fail "no short job queued on $a (the hash split them all to $b)"
+[[ $(client status hand-mid --json | jq -r .state) == running ]] || fail "hand-mid finished before the drain (too fast for this test)"
+kill -TERM "${pid[$a]}"
+wait_log "$work/$a/winnowd.log" "draining" 1 10
+t_term=$SECONDS
+for id in "${queued_on_a[@]}"; do wait_log "$work/$b/winnowd.log" "accepted job $id " 1 3; done
+note "drain of $a: ${queued_on_a[*]} accepted by $b within $((SECONDS - t_term)) s"
+[[ $(client status hand-mid --json | jq -r .state) == running ]] || fail "$b's worker was idle when it took the jobs (not the drain's hand-over)"
+for id in "${queued_on_a[@]}"; do wait_state "$id" done 60; done
+[[ $(client status hand-long --json | jq -r .state) == running ]] || fail "hand-long finished before the moved jobs did: the hand-over did not beat the drain"
+note "the moved jobs finished on $b $((SECONDS - t_term)) s after the SIGTERM, while $a still ran hand-long"
+wait_state hand-long done 90
+rc=0; wait "${pid[$a]}" || rc=$?
+((rc == 0)) || fail "$a exited $rc"
+wait "$evaluator" || fail "eval exit $?: $(cat "$work/eval.err")"
+for id in "${queued_on_a[@]}"; do
+  st=$(sqlite3 "$work/$a/journal.sqlite" "select state from jobs where job_id='$id'")
+  [[ $st == handed_over ]] || fail "$a's journal says $id is '$st', expected handed_over"
+  [[ -f $work/$b/$id.h5 ]] || fail "$id not archived by $b"
+done
+for id in hand-long hand-mid $(seq -f "hand-%g" "$n"); do
+  r=$(runs "$id" s1 s2); [[ $r == 1 ]] || fail "job $id started $r times"
+  x=$(archives "$id" s1 s2); [[ $x == 1 ]] || fail "job $id has $x archives"
+done
+note "drain hand-over ok: $a handed ${#queued_on_a[@]} queued job(s) to $b at once and finished its own"
