@@ -32,6 +32,7 @@ winnow_msg_ClaimState on_the_bus(ClaimState state) {
     case ClaimState::bid: return winnow_msg_CLAIM_BID;
     case ClaimState::owner: return winnow_msg_CLAIM_OWNER;
     case ClaimState::done: return winnow_msg_CLAIM_DONE;
+    case ClaimState::offered: return winnow_msg_CLAIM_OFFERED;
   }
   return winnow_msg_CLAIM_BID;
 }
@@ -39,6 +40,7 @@ winnow_msg_ClaimState on_the_bus(ClaimState state) {
 ClaimState from_the_bus(winnow_msg_ClaimState state) {
   return state == winnow_msg_CLAIM_OWNER  ? ClaimState::owner
          : state == winnow_msg_CLAIM_DONE ? ClaimState::done
+         : state == winnow_msg_CLAIM_OFFERED ? ClaimState::offered
                                           : ClaimState::bid;
 }
 

@@ -18,6 +18,7 @@
 
 #include <spdlog/logger.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -85,7 +86,9 @@ class Bus {
   }
   template <class Fn>
   void take_cancels(Fn&& fn) { take_valid(m_cancel_reader, fn); }
-  /// fn(server id, alive) for each other server that appeared (alive) or went away. A server id
+  /// fn(server id, alive, free workers) for each other server that appeared or spoke (alive) or
+  /// went away; free workers: workers − running − queue length of an active server, else 0 (work
+  /// stealing offers queued jobs to servers with free workers). A server id
   /// that is oversized or not UTF-8 is passed over (logged). namesake(process) for each sample
   /// of our own server id written by another process (ServerProcess says which; README
   /// "duplicate server ids").
@@ -104,9 +107,11 @@ class Bus {
       if (!acceptable_name("server info", "server_id", id_view)) return;
       const std::string id(id_view);
       if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
-        fn(id, true);
+        const bool active = msg::text(info.state) == "active";
+        const std::int64_t free = std::int64_t{info.workers} - info.running - info.queue_length;
+        fn(id, true, active ? static_cast<int>(std::clamp<std::int64_t>(free, 0, 1 << 20)) : 0);
       } else if (sample_info.instance_state != DDS_IST_ALIVE) {
-        fn(id, false);
+        fn(id, false, 0);
       }
     });
   }

@@ -91,15 +91,39 @@ std::uint32_t ClaimBook::max_bid_round(const std::string& job_id) const {
   return round;
 }
 
+const Claim* ClaimBook::offer(const std::string& job_id) const {
+  if (holder(job_id) != nullptr) return nullptr;
+  auto job = m_jobs.find(job_id);
+  if (job == m_jobs.end()) return nullptr;
+  const Claim* best = nullptr;
+  for (const auto& [server, claim] : job->second) {
+    if (claim.state != ClaimState::offered || !claim.alive) continue;
+    if (best == nullptr || claim.round > best->round) best = &claim;
+  }
+  return best;
+}
+
 std::string ClaimBook::winner(const std::string& job_id, const Claim& mine) const {
-  const Claim* best = &mine;
-  if (auto job = m_jobs.find(job_id); job != m_jobs.end()) {
+  auto job = m_jobs.find(job_id);
+  // The offer of this round, if one is alive: the offering owner's own claim, or one it wrote.
+  const Claim* offered = mine.state == ClaimState::offered ? &mine : nullptr;
+  if (offered == nullptr && job != m_jobs.end()) {
     for (const auto& [server, claim] : job->second) {
-      if (!claim.alive || claim.state != ClaimState::bid || claim.round != mine.round) continue;
-      if (bid_precedes(job_id, claim, *best)) best = &claim;
+      if (claim.alive && claim.state == ClaimState::offered && claim.round == mine.round) offered = &claim;
     }
   }
-  return best->server_id;
+  // A bid counts against an offer only if the job would wait less there (a strictly lower load):
+  // equal loads keep the job where it is, so nothing moves for nothing and nothing moves back.
+  const auto counts = [&](const Claim& bid) { return offered == nullptr || bid.load < offered->load; };
+  const Claim* best = mine.state == ClaimState::bid && counts(mine) ? &mine : nullptr;
+  if (job != m_jobs.end()) {
+    for (const auto& [server, claim] : job->second) {
+      if (!claim.alive || claim.state != ClaimState::bid || claim.round != mine.round || !counts(claim)) continue;
+      if (best == nullptr || bid_precedes(job_id, claim, *best)) best = &claim;
+    }
+  }
+  if (best != nullptr) return best->server_id;
+  return offered != nullptr ? offered->server_id : mine.server_id;
 }
 
 void ClaimBook::purge(std::chrono::steady_clock::time_point limit) {

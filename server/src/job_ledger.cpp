@@ -253,7 +253,7 @@ bool JobLedger::cancel(const std::string& id, const std::string& reason) {
   // Out of the queue first: then no worker can take it in between, and it ends here and now.
   // Not in the queue: a worker has it, and ends it as cancelled (JobLedger::end_stopped) unless
   // its run was done first; if the worker has settled already, the journal says how it ended.
-  if (m_queue.remove(id)) {
+  if (take_out(*job)) {
     finish(*job, JobState::cancelled, reason);
     m_log.info("cancelled queued job {}", id);
     return true;
@@ -276,8 +276,33 @@ void JobLedger::cancel_on_arrival(const std::string& id) {
   if (m_early_cancels.size() < 10000) m_early_cancels.insert(id);
 }
 
+bool JobLedger::take_out(Job& job) {
+  if (job.withheld) {  // offered: in no queue, and no worker has it
+    job.withheld = false;
+    --m_withheld;
+    return true;
+  }
+  return m_queue.remove(job.id);
+}
+
+std::vector<std::shared_ptr<Job>> JobLedger::withhold(std::size_t count) {
+  auto jobs = m_queue.take_back(count);
+  for (const auto& job : jobs) {
+    job->withheld = true;
+    ++m_withheld;
+  }
+  return jobs;
+}
+
+void JobLedger::put_back(const std::shared_ptr<Job>& job) {
+  if (!job->withheld) return;
+  job->withheld = false;
+  m_queue.push(job->priority, job->sequence, job);
+  --m_withheld;  // after the push: queued() never counts it out in between
+}
+
 void JobLedger::hand_over(Job& job, const std::string& reason) {
-  if (m_queue.remove(job.id)) return finish(job, JobState::handed_over, reason);
+  if (take_out(job)) return finish(job, JobState::handed_over, reason);
   (void)job.ask_stop(StopReason::handover, reason);  // the worker journals it and publishes nothing
   m_bus.unregister_status(job.id);
 }

@@ -54,6 +54,9 @@ struct Job {
   double elements = 0.0;  ///< kernels + straw segments (JobPlan::elements): the server's rate is per element-step
   std::int32_t attempt = 0;
   std::uint32_t round = 0;  ///< the election this server won (0 = not shared)
+  /// Out of the queue while its election is re-opened (work stealing: an offered claim): no
+  /// worker can take it. Main thread only (workers never see a withheld job).
+  bool withheld = false;
   std::stop_source stop;
   std::atomic<JobState> state{JobState::queued};
 
@@ -147,9 +150,16 @@ class JobLedger {
   void cancel_row(const JournalEntry& entry, const std::string& reason);
   /// A cancel for a job not seen yet: applied if it is accepted later (at most 10 000 remembered).
   void cancel_on_arrival(const std::string& id);
-  /// Another server holds a job held here: a queued one is handed over at once, a running one
-  /// stops at the engine's next check.
+  /// Another server holds a job held here: a queued (or withheld) one is handed over at once, a
+  /// running one stops at the engine's next check.
   void hand_over(Job& job, const std::string& reason);
+  /// Work stealing: takes up to `count` jobs off the back of the queue for an offer (README
+  /// "Several servers on one domain", offers). They stay held here (queued in the journal, counted
+  /// by queued()) but no worker can start them until put_back(); a job a worker has taken is never
+  /// among them.
+  std::vector<std::shared_ptr<Job>> withhold(std::size_t count);
+  /// A withheld job stays here (nobody took the offer): back into the queue.
+  void put_back(const std::shared_ptr<Job>& job);
   /// Stops every job held here for shutdown (those taken by a worker but not started yet too);
   /// they stay queued in the journal.
   void interrupt_running();
@@ -166,7 +176,10 @@ class JobLedger {
 
   // --- what it knows
   [[nodiscard]] std::shared_ptr<Job> find(const std::string& id) const;
-  [[nodiscard]] std::size_t queued() const { return m_queue.size(); }
+  /// Jobs held here and not running: in the queue, or withheld for an offer.
+  [[nodiscard]] std::size_t queued() const { return m_queue.size() + m_withheld.load(); }
+  /// Jobs in the queue, that a free worker would start now.
+  [[nodiscard]] std::size_t waiting() const { return m_queue.size(); }
   [[nodiscard]] int running() const { return m_running.load(); }
   [[nodiscard]] std::uint64_t done() const { return m_done.load(); }
   /// What a job will simulate and how long it should take here, as told on acceptance (the
@@ -185,6 +198,8 @@ class JobLedger {
 
  private:
   void enqueue(const std::shared_ptr<Job>& job, const std::string& note);
+  /// Out of the queue, or out of the withheld ones: true when no worker has the job.
+  bool take_out(Job& job);
   /// The reason a job is failed after max_attempts runs that ended with the server's death.
   [[nodiscard]] std::string attempts_spent(const JournalEntry& entry) const;
   void publish_end(const Job& job, JobState state, const std::string& reason, const archive::JobRecord* record,
@@ -202,6 +217,7 @@ class JobLedger {
   std::multiset<std::string> m_retained;                               ///< the ids in m_finished
   std::set<std::string> m_early_cancels;                               ///< cancels of ids not seen yet
   std::atomic<int> m_running{0};
+  std::atomic<std::size_t> m_withheld{0};  ///< jobs out of the queue for an offer
   std::atomic<std::uint64_t> m_done{0};
   mutable std::mutex m_rate_mutex;  ///< guards the two below
   double m_rate = 0.0;              ///< element-steps/s, a running mean (0 = no job finished yet)

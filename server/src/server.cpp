@@ -100,7 +100,13 @@ Server::Impl::~Impl() {
   m_workers.join();
 }
 
+int Server::Impl::free_workers_now() const {
+  return std::max(0, m_config.resolved_workers() - m_ledger.running() - static_cast<int>(m_ledger.queued()));
+}
+
 void Server::Impl::publish_info() {
+  m_info_free = free_workers_now();
+  m_info_at = Clock::now();
   m_bus.publish_info(ServerInfoFacts{.state = m_state.load(),
                                      .queue_length = m_ledger.queued(),
                                      .running = m_ledger.running(),
@@ -137,6 +143,12 @@ int Server::Impl::run() {
       m_workers.request_stop();  // idle workers leave; busy ones finish their job
       m_bus.take_requests_from_now(false);  // left to a restart or another server: they must not wake us
       publish_info();
+      if (m_config.share_work) {
+        // Our queued jobs would wait for the drain, then for a takeover: offered to the others now
+        // (README "Several servers on one domain", offers), and our undecided bids withdrawn.
+        m_sharing.drain();
+        guarded(*m_log, "offering the queued jobs at the drain", [&] { offer_queued(true); });
+      }
     } else if (signal != 0 && m_state == LifecycleState::draining && !interrupted) {
       drain_deadline = Clock::now();  // a second signal: interrupt now
     }
@@ -172,7 +184,11 @@ int Server::Impl::run() {
         // are what it must hear (the bus fuzzer's split verdicts, issue 10).
         take_claims();
         elect();
+        settle_offers();
+        offer_queued(false);
       }
+    } else if (m_state == LifecycleState::draining && m_config.share_work) {
+      settle_offers();
     }
     m_bus.take_cancels([&](const msg::JobCancel& cancel) {
       guarded(*m_log, "cancel of job " + shown(msg::text(cancel.job_id)), [&] { handle_cancel(cancel); });
@@ -186,7 +202,10 @@ int Server::Impl::run() {
       }
     }
     dispose_expired();
-    if (Clock::now() >= next_info) {
+    // Once a second, and at once (at most 5 times a second) when our free workers changed: the
+    // others offer us queued jobs by it (work stealing), so a worker that became free says so.
+    const int free_workers = free_workers_now();
+    if (Clock::now() >= next_info || (free_workers != m_info_free && Clock::now() >= m_info_at + std::chrono::milliseconds(200))) {
       publish_info();
       next_info = Clock::now() + std::chrono::seconds(1);
     }

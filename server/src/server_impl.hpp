@@ -104,6 +104,8 @@ struct Server::Impl {
   std::set<std::tuple<std::int64_t, std::string, std::int64_t>> m_reported;  ///< younger namesakes logged
   bool m_must_step_back = false;  ///< an older server has our id: we refuse to serve
   bool m_serving = false;         ///< past the identity check: a namesake's sample no longer stops us
+  int m_info_free = -1;           ///< the free workers our last ServerInfo announced
+  Clock::time_point m_info_at{};  ///< when it was published
 
   void recover();
   /// After a damaged journal was moved aside: a done row for each finished archive in the folder.
@@ -126,8 +128,15 @@ struct Server::Impl {
   void handle_cancel(const msg::JobCancel& cancel);
   void elect();
   void take_claims();
+  /// Work stealing: offers the queued jobs no worker here starts now to the servers with free
+  /// workers (all of them when `draining`).
+  void offer_queued(bool draining);
+  /// Our offers that nobody took: back into the queue.
+  void settle_offers();
   void dispose_expired();
   void publish_info();
+  /// Workers less running and queued jobs (withheld ones too), at least 0: what ServerInfo tells.
+  [[nodiscard]] int free_workers_now() const;
   /// A ServerInfo of our own server id from another process (Bus::take_peers).
   void handle_namesake(const ServerProcess& other);
   void take_peers();

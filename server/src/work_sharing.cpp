@@ -31,7 +31,8 @@ void WorkSharing::offer(const std::string& id, const nlohmann::json& request,
   candidate.config = experiment_config;
   candidate.in_journal = in_journal;
   auto& c = m_candidates[id] = std::move(candidate);
-  if (m_claims.holder(id) != nullptr) return;  // elect() settles it: finished → dropped, owned → stand by
+  // elect() settles it: finished → dropped, owned → stand by, offered → a bid if we are less loaded
+  if (m_claims.holder(id) != nullptr || m_claims.offer(id) != nullptr) return;
   bid(id, c, std::max<std::uint32_t>(1, m_claims.max_round(id)));
 }
 
@@ -100,8 +101,37 @@ Election WorkSharing::elect() {
       c.round = std::max(c.round, holder->round);  // its claim is forgotten once it lapses
       continue;
     }
+    if (const Claim* offer = m_claims.offer(id)) {
+      // Its owner offers it (work stealing): we bid in the offer's round if the job would wait
+      // less here (ClaimBook: only a strictly lower load counts against the offer), else stay by.
+      if (c.rejection) {
+        m_log.info("job {}: not rejected here ({}): server {} accepted it", id, *c.rejection, offer->server_id);
+        dropped.push_back(id);
+        continue;
+      }
+      if (!c.bidding || c.round < offer->round) {
+        if (c.declined == offer->round) continue;
+        const auto workers = std::max(1, m_config.resolved_workers());
+        const std::int64_t with_it = load_milli() + 1000 / workers;
+        const bool room = m_ledger.queued() + 1 < m_config.max_queue;
+        c.last_owner = offer->server_id;
+        if (room && with_it < offer->load) {
+          m_log.info("job {}: server {} offers it (round {}, load {}); bidding with load {}", id, offer->server_id,
+                     offer->round, offer->load, with_it);
+          c.moved = true;
+          bid(id, c, offer->round);
+        } else {
+          c.declined = offer->round;
+          c.bidding = false;
+          c.round = offer->round;
+        }
+        continue;
+      }
+      // bidding in the offer's round: decided below, the offer counting in winner()
+    }
     if (!c.bidding) {  // the owner is gone before the job was done: the next round
       m_log.info("job {}: the claim of server {} lapsed; bidding to take it over", id, c.last_owner);
+      c.moved = false;
       bid(id, c, std::max(m_claims.max_round(id), c.round) + 1);
       continue;
     }
@@ -136,7 +166,10 @@ Election WorkSharing::elect() {
     job.rejection = std::move(c.rejection);
     job.round = c.round;
     job.load = c.load;
-    if (!c.last_owner.empty()) {
+    job.moved = c.moved && m_claims.offer(id) != nullptr;
+    if (job.moved) {
+      job.note = "moved from server " + c.last_owner + " (its offer: the job waits less here)";
+    } else if (!c.last_owner.empty()) {
       job.note = "taken over from server " + c.last_owner;
     } else if (c.in_journal) {
       job.note = "resumed after a server restart";
@@ -175,11 +208,59 @@ std::optional<std::string> WorkSharing::overruled(const std::string& id, std::ui
   return holder->server_id;
 }
 
-void WorkSharing::note_peer(const std::string& server_id, bool alive) {
+void WorkSharing::note_peer(const std::string& server_id, bool alive, int free_workers) {
   if (alive) {
-    if (m_peers.insert(server_id).second) m_log.info("sees server {}", shown(server_id));
+    auto [peer, added] = m_peers.try_emplace(server_id);
+    if (added) m_log.info("sees server {}", shown(server_id));
+    peer->second = Peer{.free = free_workers, .offered = 0};  // a fresh word: counted afresh
   } else if (m_peers.erase(server_id) > 0) {
     m_log.info("server {} is gone", shown(server_id));
+  }
+}
+
+std::size_t WorkSharing::offer_capacity() const {
+  std::size_t free = 0;
+  for (const auto& [id, peer] : m_peers) free += static_cast<std::size_t>(std::max(0, peer.free - peer.offered));
+  return free;
+}
+
+void WorkSharing::open_offer(Job& job, bool draining) {
+  Offer offer;
+  offer.round = std::max(job.round, m_claims.max_round(job.id)) + 1;
+  // Our load counting the job (it is withheld, and queued() counts it): a bid below it waits less.
+  offer.load = draining ? rejecting_load : load_milli();
+  const auto now = Clock::now();
+  // Twice the bidders' settle: they bid as the offer arrives and decide claim_settle_s later, so
+  // their owner claim is usually here before we decide (claims that cross anyway: "conflicts").
+  offer.decide_at = std::max(now + 2 * from_seconds(m_config.claim_settle_s), m_started_at + discovery_grace);
+  m_bus.write_claim(job.id, ClaimState::offered, offer.round, offer.load);
+  m_log.info("offering job {} to the other servers (round {}, load {}{})", job.id, offer.round,
+             draining ? std::string("any: draining") : std::to_string(offer.load), "");
+  m_offers[job.id] = offer;
+  // Spend the announced free workers, the most free first (which peer takes it, the bids decide).
+  auto most = std::max_element(m_peers.begin(), m_peers.end(), [](const auto& a, const auto& b) {
+    return a.second.free - a.second.offered < b.second.free - b.second.offered;
+  });
+  if (most != m_peers.end()) ++most->second.offered;
+}
+
+std::optional<std::string> WorkSharing::offer_taken(const std::string& id) const {
+  const auto offer = m_offers.find(id);
+  if (offer == m_offers.end()) return std::nullopt;
+  const Claim* holder = m_claims.holder(id);
+  if (holder == nullptr) return std::nullopt;
+  if (holder->state == ClaimState::done || holder->round >= offer->second.round) return holder->server_id;
+  return std::nullopt;  // an owner of an earlier round: not the answer to this offer
+}
+
+void WorkSharing::close_offer(const std::string& id) { m_offers.erase(id); }
+
+void WorkSharing::drain() {
+  for (auto& [id, c] : m_candidates) {
+    if (!c.bidding) continue;
+    c.bidding = false;
+    m_bus.retract_claim(id);
+    m_log.debug("draining: bid for job {} retracted", id);
   }
 }
 

@@ -7,6 +7,10 @@
 // runs and publishes the job, or publishes its rejection. The others
 // stand by; when the owner's claim loses liveliness (its process died) or is disposed (it
 // stopped) before the job is done, they bid again in the next round and the winner takes it over.
+// Work stealing: an owner with queued jobs that no worker of its own will start soon, seeing peers
+// with free workers (their ServerInfo), offers some of them (an offered claim, next round); a
+// draining owner offers all of them. Peers bid when the job would wait less with them, and the
+// winner owns it; with no such bid the owner keeps it (ClaimBook's rules).
 // elect() returns the jobs this server won; the caller accepts them (or rejects them when its
 // queue is full). Main thread only.
 
@@ -40,7 +44,8 @@ struct WonJob {
   std::optional<std::string> rejection;  ///< the reason, when this server bid to reject it
   std::uint32_t round = 0;
   std::int64_t load = 0;
-  std::string note;  ///< "taken over from server X", "resumed after a server restart", or empty
+  std::string note;  ///< "taken over from server X", "moved from server X", "resumed after a server restart", or empty
+  bool moved = false;  ///< won from another server's offer (work stealing)
 };
 
 struct Election {
@@ -76,8 +81,38 @@ class WorkSharing {
   /// The server that holds a job we own in `round`, when its claim beats ours: a done claim, or
   /// an owner with a lower (round, server id) — two owners, one keeps it (README "conflicts").
   [[nodiscard]] std::optional<std::string> overruled(const std::string& id, std::uint32_t round) const;
-  /// Another server came (alive) or went (its ServerInfo lost liveliness).
-  void note_peer(const std::string& server_id, bool alive);
+  /// Another server came or spoke (alive, with its free workers) or went (its ServerInfo lost
+  /// liveliness).
+  void note_peer(const std::string& server_id, bool alive, int free_workers = 0);
+
+  // --- work stealing (README "Several servers on one domain", offers)
+  /// How many queued jobs this server may offer now: the free workers the other servers announced
+  /// in their last ServerInfo, less what this server offered since (a fresh ServerInfo counts
+  /// afresh, at most one a second each), so a stale announcement does not draw offer after offer.
+  [[nodiscard]] std::size_t offer_capacity() const;
+  [[nodiscard]] bool has_peers() const { return !m_peers.empty(); }
+  /// Offers a job held here, taken out of the queue (JobLedger::withhold), in the next round; a
+  /// draining server offers with rejecting_load (any bid takes it).
+  void open_offer(Job& job, bool draining);
+  [[nodiscard]] bool is_offered(const std::string& id) const { return m_offers.contains(id); }
+  /// The round of our offer of the job (0 if none).
+  [[nodiscard]] std::uint32_t offer_round(const std::string& id) const {
+    const auto it = m_offers.find(id);
+    return it == m_offers.end() ? 0 : it->second.round;
+  }
+  /// The server that took an offered job: an alive owner of the offer's round or later, or a done
+  /// claim. The caller hands the job over (stand_by(), JobLedger::hand_over).
+  [[nodiscard]] std::optional<std::string> offer_taken(const std::string& id) const;
+  /// The offer is over (taken, or the job ended here): forgotten; its round is the job's now.
+  void close_offer(const std::string& id);
+  /// The offers decided in our favour (no bid counted against them): each gets its owner claim
+  /// again (the offer's round) and is returned with that round, for the caller to put back in the
+  /// queue. Offers of jobs no longer held here (`held` false: cancelled meanwhile) are dropped.
+  template <class Held>
+  [[nodiscard]] std::vector<std::pair<std::string, std::uint32_t>> settle_offers(Held&& held);
+  /// A draining server takes part in no election any more: its undecided bids are retracted, so
+  /// the others elect among themselves at once (they waited for a decision it would never make).
+  void drain();
 
   [[nodiscard]] bool is_candidate(const std::string& id) const { return m_candidates.contains(id); }
   /// Whether another server has claimed the job (a bid, an owner or a done claim, alive or not).
@@ -113,6 +148,19 @@ class WorkSharing {
     Clock::time_point decide_at{};
     std::string last_owner;   ///< who held it last (for the "taken over from" note)
     bool in_journal = false;  ///< our journal has a row (restart, or handed over earlier)
+    bool moved = false;       ///< our bid is for an offer of `last_owner`
+    std::uint32_t declined = 0;  ///< the round of an offer we did not bid for (we are no less loaded)
+  };
+  /// An offer of ours: its round, its load, when it is decided.
+  struct Offer {
+    std::uint32_t round = 0;
+    std::int64_t load = 0;
+    Clock::time_point decide_at{};
+  };
+  /// A peer's free workers by its last ServerInfo, and how many of our offers went out since.
+  struct Peer {
+    int free = 0;
+    int offered = 0;
   };
   void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
   /// 1000 × (queued + running + bidding to run) / workers.
@@ -124,10 +172,42 @@ class WorkSharing {
   spdlog::logger& m_log;
   ClaimBook m_claims;                             ///< the other servers' claims
   std::map<std::string, Candidate> m_candidates;  ///< jobs we may have to run
-  std::set<std::string> m_peers;                  ///< the other servers seen alive
+  std::map<std::string, Peer> m_peers;            ///< the other servers seen alive
+  std::map<std::string, Offer> m_offers;          ///< our jobs offered to the others
   std::set<std::string> m_kept_done;              ///< past the retention, done claim kept: request alive
   std::set<std::string> m_requests_gone;          ///< in the retention, request no longer alive
   Clock::time_point m_started_at = Clock::now();
 };
+
+template <class Held>
+std::vector<std::pair<std::string, std::uint32_t>> WorkSharing::settle_offers(Held&& held) {
+  std::vector<std::pair<std::string, std::uint32_t>> kept;
+  const auto now = Clock::now();
+  for (auto it = m_offers.begin(); it != m_offers.end();) {
+    const auto& [id, offer] = *it;
+    if (!held(id)) {
+      it = m_offers.erase(it);
+      continue;
+    }
+    if (now < offer.decide_at || offer_taken(id)) {
+      ++it;
+      continue;
+    }
+    Claim mine;
+    mine.server_id = m_config.server_id;
+    mine.state = ClaimState::offered;
+    mine.round = offer.round;
+    mine.load = offer.load;
+    if (m_claims.winner(id, mine) != m_config.server_id) {
+      ++it;  // a bidder won: its owner claim comes (take_claims hands the job over), or its bid lapses
+      continue;
+    }
+    m_bus.write_claim(id, ClaimState::owner, offer.round, offer.load);
+    m_log.debug("job {}: offer of round {} not taken; keeping it", id, offer.round);
+    kept.emplace_back(id, offer.round);
+    it = m_offers.erase(it);
+  }
+  return kept;
+}
 
 }  // namespace winnow::server

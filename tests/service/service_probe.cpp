@@ -536,7 +536,10 @@ int claims(std::uint32_t domain, double seconds) {
       auto& it = instances[std::string(msg::text(claim.job_id)) + '\0' + std::string(msg::text(claim.server_id))];
       it.alive = info.instance_state == DDS_IST_ALIVE;
       if (info.valid_data) {
-        it.state = claim.state == winnow_msg_CLAIM_DONE ? "done" : claim.state == winnow_msg_CLAIM_OWNER ? "owner" : "bid";
+        it.state = claim.state == winnow_msg_CLAIM_DONE      ? "done"
+                   : claim.state == winnow_msg_CLAIM_OWNER   ? "owner"
+                   : claim.state == winnow_msg_CLAIM_OFFERED ? "offered"
+                                                             : "bid";
       }
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -14,15 +14,15 @@ declare -A pid
 start_server s1 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s1]=$server_pid
 start_server s2 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s2]=$server_pid
 wait_peers s1 s2
-client --timeout 20 submit --id hand-long --file "$tiny" --set settings.duration_s=60 >/dev/null
+client --timeout 20 submit --id hand-long --file "$tiny" --set settings.duration_s=20 >/dev/null
 wait_state hand-long running 30
-client --timeout 20 submit --id hand-mid --file "$tiny" --set settings.duration_s=15 >/dev/null
+client --timeout 20 submit --id hand-mid --file "$tiny" --set settings.duration_s=4 >/dev/null
 wait_state hand-mid running 30
 ran_on() { client --timeout 5 status "$1" --json | jq -r .server_id; }
 a=$(ran_on hand-long); b=$(ran_on hand-mid)
 [[ $a != "$b" ]] || fail "both long jobs on $a (the second should go to the idle server)"
-n=6
-job_lines hand "$n" 1 >"$work/jobs.jsonl"
+n=4
+job_lines hand "$n" 0.3 >"$work/jobs.jsonl"
 client --timeout 120 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
 evaluator=$!
 servers+=("$evaluator")

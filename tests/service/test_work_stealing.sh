@@ -16,8 +16,8 @@ start_server s1 --workers 1 --threads-per-job 1
 start_server s2 --workers 1 --threads-per-job 1
 if [[ $third == now ]]; then start_server s3 --workers 1 --threads-per-job 1; names+=(s3); fi
 wait_peers "${names[@]}"
-# duration 5 s simulated: about 2–3 s of wall time per job here, so the burst queues.
-job_lines steal "$n" 5 >"$work/jobs.jsonl"
+# duration 1.5 s simulated: about 3–5 s of wall time per job here (two loaded cores), so the burst queues.
+job_lines steal "$n" 1.5 >"$work/jobs.jsonl"
 t0=$(date +%s.%N)
 client --timeout 120 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
 evaluator=$!

@@ -10,7 +10,19 @@
 //   - with no holder, the alive bids of the highest round elect the owner: the lowest load, then the
 //     lowest claim_hash(job, server), then the lowest server id. A server that would reject the
 //     request bids too, with rejecting_load: any server that can run the job wins over it, and
-//     of servers that all reject, one is elected to say so (one request, one final state).
+//     of servers that all reject, one is elected to say so (one request, one final state);
+//   - an *offered* claim re-opens the election of a job its owner holds queued and not started
+//     (work stealing: the owner has no free worker for it and a peer has; or the owner drains).
+//     The owner has taken the job out of its queue first, so none of its workers can start it
+//     while it is offered. The offer is of round r + 1 (r: the highest round known for the job)
+//     and carries the owner's load counting the job (rejecting_load when draining). It holds
+//     nothing: peers that know the job bid in round r + 1, but a bid counts only if its load
+//     (counting the job) is strictly lower than the offer's; of those, the usual order elects.
+//     With no such bid the owner keeps the job (its owner claim again, round r + 1). So a job
+//     moves only to a server where it waits less, never back (the mover's load with the job is
+//     below the old owner's), and a job that has started is never offered. The offer is an
+//     owner's claim, so when the owner dies it lapses like one: the peers' bids of round r + 1
+//     (or the next round) take the job over as after any owner's death.
 // Not thread-safe: the server's main thread owns it.
 
 #include <chrono>
@@ -22,7 +34,7 @@
 
 namespace winnow::server {
 
-enum class ClaimState { bid, owner, done };
+enum class ClaimState { bid, owner, done, offered };
 
 struct Claim {
   std::string server_id;
@@ -64,7 +76,11 @@ class ClaimBook {
   [[nodiscard]] std::uint32_t max_round(const std::string& job_id) const;
   /// The highest round among the alive bids (0 if none).
   [[nodiscard]] std::uint32_t max_bid_round(const std::string& job_id) const;
-  /// The server elected among `mine` and the alive bids of the same round.
+  /// The alive offered claim of the job (the one with the highest round), when nobody holds it.
+  [[nodiscard]] const Claim* offer(const std::string& job_id) const;
+  /// The server elected among `mine` and the alive bids of the same round. When an offer of that
+  /// round is alive (`mine` itself, for the offering owner, or one of the book's), only bids of
+  /// a strictly lower load than the offer's count, and with none the offering owner keeps it.
   [[nodiscard]] std::string winner(const std::string& job_id, const Claim& mine) const;
 
   /// Drops finished jobs last heard of before `limit` (the retention).

@@ -5,12 +5,14 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <stop_token>
 #include <string>
+#include <vector>
 
 namespace winnow::server {
 
@@ -60,6 +62,20 @@ class JobQueue {
       }
     }
     return false;
+  }
+
+  /// Takes up to `count` jobs off the back of the queue (the ones that would start last: lowest
+  /// priority, accepted last), last first. A job a worker has popped is not in the queue, so it
+  /// is never among them.
+  std::vector<std::shared_ptr<Job>> take_back(std::size_t count) {
+    std::vector<std::shared_ptr<Job>> taken;
+    std::lock_guard lock(m_mutex);
+    while (taken.size() < count && !m_entries.empty()) {
+      auto last = std::prev(m_entries.end());
+      taken.push_back(last->job);
+      m_entries.erase(last);
+    }
+    return taken;
   }
 
   [[nodiscard]] std::size_t size() const {
