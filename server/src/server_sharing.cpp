@@ -75,6 +75,7 @@ void Server::Impl::offer_queued(bool draining) {
   if (draining) {
     count = m_ledger.waiting();  // none of our workers will start them: all go at once
   } else {
+    if (m_sharing.electing()) return;  // after the burst's elections: loads and free workers settle first
     // Jobs that no worker of ours starts now, up to the free workers the others announced.
     const auto free_here = static_cast<std::size_t>(std::max(0, m_config.resolved_workers() - m_ledger.running()));
     const std::size_t waiting = m_ledger.waiting();

@@ -218,6 +218,11 @@ void WorkSharing::note_peer(const std::string& server_id, bool alive, int free_w
   }
 }
 
+bool WorkSharing::electing() const {
+  return std::any_of(m_candidates.begin(), m_candidates.end(),
+                     [](const auto& entry) { return entry.second.bidding && !entry.second.rejection; });
+}
+
 std::size_t WorkSharing::offer_capacity() const {
   std::size_t free = 0;
   for (const auto& [id, peer] : m_peers) free += static_cast<std::size_t>(std::max(0, peer.free - peer.offered));
@@ -234,8 +239,8 @@ void WorkSharing::open_offer(Job& job, bool draining) {
   // their owner claim is usually here before we decide (claims that cross anyway: "conflicts").
   offer.decide_at = std::max(now + 2 * from_seconds(m_config.claim_settle_s), m_started_at + discovery_grace);
   m_bus.write_claim(job.id, ClaimState::offered, offer.round, offer.load);
-  m_log.info("offering job {} to the other servers (round {}, load {}{})", job.id, offer.round,
-             draining ? std::string("any: draining") : std::to_string(offer.load), "");
+  m_log.info("offering job {} to the other servers (round {}, load {})", job.id, offer.round,
+             draining ? std::string("any: draining") : std::to_string(offer.load));
   m_offers[job.id] = offer;
   // Spend the announced free workers, the most free first (which peer takes it, the bids decide).
   auto most = std::max_element(m_peers.begin(), m_peers.end(), [](const auto& a, const auto& b) {

@@ -91,6 +91,9 @@ class WorkSharing {
   /// afresh, at most one a second each), so a stale announcement does not draw offer after offer.
   [[nodiscard]] std::size_t offer_capacity() const;
   [[nodiscard]] bool has_peers() const { return !m_peers.empty(); }
+  /// Whether a bid of ours to run a job is undecided: a burst is being elected, our load and the
+  /// others' announced free workers are about to change (an offer now would be on stale words).
+  [[nodiscard]] bool electing() const;
   /// Offers a job held here, taken out of the queue (JobLedger::withhold), in the next round; a
   /// draining server offers with rejecting_load (any bid takes it).
   void open_offer(Job& job, bool draining);
