@@ -23,7 +23,9 @@ a=$(ran_on hand-long); b=$(ran_on hand-mid)
 [[ $a != "$b" ]] || fail "both long jobs on $a (the second should go to the idle server)"
 n=4
 job_lines hand "$n" 0.3 >"$work/jobs.jsonl"
-client --timeout 120 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
+# Not through client(): a function's `&` is a subshell, whose pid is not the client's, and the
+# exit trap's SIGTERM would leave the client running past a failed test.
+"$WINNOW" --domain "$domain" --timeout "$(scaled 120)" eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
 evaluator=$!
 servers+=("$evaluator")
 for i in $(seq "$n"); do wait_state "hand-$i" queued 30; done

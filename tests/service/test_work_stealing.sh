@@ -19,7 +19,9 @@ wait_peers "${names[@]}"
 # duration 1.5 s simulated: about 3–5 s of wall time per job here (two loaded cores), so the burst queues.
 job_lines steal "$n" 1.5 >"$work/jobs.jsonl"
 t0=$(date +%s.%N)
-client --timeout 120 eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
+# Not through client(): a function's `&` is a subshell, whose pid is not the client's, and the
+# exit trap's SIGTERM would leave the client running past a failed test.
+"$WINNOW" --domain "$domain" --timeout "$(scaled 120)" eval <"$work/jobs.jsonl" >"$work/results.jsonl" 2>"$work/eval.err" &
 evaluator=$!
 servers+=("$evaluator")   # stopped on exit too
 if [[ $third == late ]]; then
