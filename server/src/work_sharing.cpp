@@ -166,9 +166,11 @@ Election WorkSharing::elect() {
     job.rejection = std::move(c.rejection);
     job.round = c.round;
     job.load = c.load;
-    job.moved = c.moved && m_claims.offer(id) != nullptr;
+    const Claim* offer = c.moved ? m_claims.offer(id) : nullptr;
+    job.moved = offer != nullptr;
     if (job.moved) {
-      job.note = "moved from server " + c.last_owner + " (its offer: the job waits less here)";
+      job.note = "moved from server " + c.last_owner +
+                 (offer->load == rejecting_load ? " (it is draining)" : " (its offer: the job waits less here)");
     } else if (!c.last_owner.empty()) {
       job.note = "taken over from server " + c.last_owner;
     } else if (c.in_journal) {

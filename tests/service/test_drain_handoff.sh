@@ -1,22 +1,25 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # A draining server hands its queued jobs to the others at once (issue 11; README "Several
-# servers on one domain", rule "offers"). Two servers with one worker each: A runs a long job
-# (~20 s), B a shorter one (~6 s), and short jobs queue on both. SIGTERM to A (drain_timeout_s
-# 60, so its drain lasts until its long job ends): B accepts every job queued on A within 3 s,
+# servers on one domain", rule 10). Two servers with one worker each: A runs a long job (8 s
+# simulated, 3.2e5 steps), B a shorter one (2 s, 8e4 steps), and short jobs (0.3 s, 1.6e4 steps)
+# queue on both: what B has to run after the SIGTERM is under half of what A has left. SIGTERM to
+# A (drain_timeout_s 300: its drain lasts until its long job ends): B accepts every job queued on
+# A within 3 s,
 # while B's own worker is still busy (so this is the drain's offer, not an idle server's), and
 # finishes them before A's long job is done, i.e. well before A's drain ends. A finishes its long
 # job and exits 0; its journal says handed_over for each moved job; every job runs once. Before
 # the offers A kept its queued jobs until it exited, and B took them over only then.
 source "$(dirname "$0")/common.sh"
-echo '{"drain_timeout_s": 60.0}' >"$work/config.json"
+echo '{"drain_timeout_s": 300.0}' >"$work/config.json"
 declare -A pid
 start_server s1 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s1]=$server_pid
 start_server s2 --workers 1 --threads-per-job 1 -c "$work/config.json"; pid[s2]=$server_pid
 wait_peers s1 s2
-client --timeout 20 submit --id hand-long --file "$tiny" --set settings.duration_s=20 >/dev/null
+# stop_fraction 1: the tiny job's grain is 99 % through at 3.4 s simulated, where it would end.
+client --timeout 20 submit --id hand-long --file "$tiny" --set settings.duration_s=8 --set settings.stop_fraction=1 >/dev/null
 wait_state hand-long running 30
-client --timeout 20 submit --id hand-mid --file "$tiny" --set settings.duration_s=4 >/dev/null
+client --timeout 20 submit --id hand-mid --file "$tiny" --set settings.duration_s=2 >/dev/null
 wait_state hand-mid running 30
 ran_on() { client --timeout 5 status "$1" --json | jq -r .server_id; }
 a=$(ran_on hand-long); b=$(ran_on hand-mid)
@@ -42,7 +45,7 @@ note "drain of $a: ${queued_on_a[*]} accepted by $b within $((SECONDS - t_term))
 for id in "${queued_on_a[@]}"; do wait_state "$id" done 60; done
 [[ $(client status hand-long --json | jq -r .state) == running ]] || fail "hand-long finished before the moved jobs did: the hand-over did not beat the drain"
 note "the moved jobs finished on $b $((SECONDS - t_term)) s after the SIGTERM, while $a still ran hand-long"
-wait_state hand-long done 90
+wait_state hand-long done 300
 rc=0; wait "${pid[$a]}" || rc=$?
 ((rc == 0)) || fail "$a exited $rc"
 wait "$evaluator" || fail "eval exit $?: $(cat "$work/eval.err")"

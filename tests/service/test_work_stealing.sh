@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Work stealing (issue 11; README "Several servers on one domain", rule "offers"): a burst of 12
+# Work stealing (issue 11; README "Several servers on one domain", rule 10): a burst of 12
 # jobs of a few seconds each lands on two busy servers with one worker each; a third server joins
 # after the first jobs started. Queued jobs move to it: it runs some of them, and every job still
 # runs exactly once (one start in all logs, one archive, one done row in all journals, one done
