@@ -47,6 +47,12 @@ struct ServerProcess {
 };
 
 /// One JobClaim sample of another server, in plain values.
+/// What another server's ServerInfo says of its load (work stealing).
+struct PeerLoad {
+  int free_workers = 0;         ///< workers − running − queue length of an active server, else 0
+  std::uint64_t jobs_done = 0;  ///< a new value is a new word even when free_workers reads the same
+};
+
 struct ClaimNews {
   std::string job_id;
   std::string server_id;
@@ -86,9 +92,8 @@ class Bus {
   }
   template <class Fn>
   void take_cancels(Fn&& fn) { take_valid(m_cancel_reader, fn); }
-  /// fn(server id, alive, free workers) for each other server that appeared or spoke (alive) or
-  /// went away; free workers: workers − running − queue length of an active server, else 0 (work
-  /// stealing offers queued jobs to servers with free workers). A server id
+  /// fn(server id, alive, PeerLoad) for each other server that appeared or spoke (alive) or went
+  /// away (work stealing offers queued jobs to servers with free workers). A server id
   /// that is oversized or not UTF-8 is passed over (logged). namesake(process) for each sample
   /// of our own server id written by another process (ServerProcess says which; README
   /// "duplicate server ids").
@@ -109,9 +114,11 @@ class Bus {
       if (sample_info.instance_state == DDS_IST_ALIVE && sample_info.valid_data) {
         const bool active = msg::text(info.state) == "active";
         const std::int64_t free = std::int64_t{info.workers} - info.running - info.queue_length;
-        fn(id, true, active ? static_cast<int>(std::clamp<std::int64_t>(free, 0, 1 << 20)) : 0);
+        fn(id, true,
+           PeerLoad{.free_workers = active ? static_cast<int>(std::clamp<std::int64_t>(free, 0, 1 << 20)) : 0,
+                    .jobs_done = info.jobs_done});
       } else if (sample_info.instance_state != DDS_IST_ALIVE) {
-        fn(id, false, 0);
+        fn(id, false, PeerLoad{});
       }
     });
   }

@@ -48,8 +48,8 @@ void Server::Impl::handle_namesake(const ServerProcess& other) {
 
 void Server::Impl::take_peers() {
   m_bus.take_peers(
-      [&](const std::string& id, bool alive, int free_workers) {
-        guarded(*m_log, "server info of " + shown(id), [&] { m_sharing.note_peer(id, alive, free_workers); });
+      [&](const std::string& id, bool alive, const PeerLoad& load) {
+        guarded(*m_log, "server info of " + shown(id), [&] { m_sharing.note_peer(id, alive, load); });
       },
       [&](const ServerProcess& other) {
         guarded(*m_log, "server info of " + shown(m_config.server_id), [&] { handle_namesake(other); });

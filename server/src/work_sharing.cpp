@@ -12,6 +12,9 @@ namespace {
 /// A newly started server decides no election before this: the other servers' transient-local
 /// claims arrive within it on loopback and on a LAN.
 constexpr std::chrono::milliseconds discovery_grace{1000};
+/// A peer's unchanged ServerInfo counts its free workers afresh this long after it last did (work
+/// stealing): a peer that did not take our last offer is offered again at most this often.
+constexpr std::chrono::milliseconds recount_after{3000};
 }  // namespace
 
 WorkSharing::WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& ledger, spdlog::logger& log)
@@ -210,11 +213,18 @@ std::optional<std::string> WorkSharing::overruled(const std::string& id, std::ui
   return holder->server_id;
 }
 
-void WorkSharing::note_peer(const std::string& server_id, bool alive, int free_workers) {
+void WorkSharing::note_peer(const std::string& server_id, bool alive, const PeerLoad& load) {
   if (alive) {
     auto [peer, added] = m_peers.try_emplace(server_id);
     if (added) m_log.info("sees server {}", shown(server_id));
-    peer->second = Peer{.free = free_workers, .offered = 0};  // a fresh word: counted afresh
+    auto& p = peer->second;
+    const auto now = Clock::now();
+    // A new word counts afresh; the same word again only after a while (it may have missed the
+    // job's request at our last offer, e.g. it was starting).
+    if (added || load.free_workers != p.load.free_workers || load.jobs_done != p.load.jobs_done ||
+        now - p.counted_at >= recount_after) {
+      p = Peer{.load = load, .offered = 0, .counted_at = now};
+    }
   } else if (m_peers.erase(server_id) > 0) {
     m_log.info("server {} is gone", shown(server_id));
   }
@@ -227,7 +237,7 @@ bool WorkSharing::electing() const {
 
 std::size_t WorkSharing::offer_capacity() const {
   std::size_t free = 0;
-  for (const auto& [id, peer] : m_peers) free += static_cast<std::size_t>(std::max(0, peer.free - peer.offered));
+  for (const auto& [id, peer] : m_peers) free += static_cast<std::size_t>(std::max(0, peer.load.free_workers - peer.offered));
   return free;
 }
 
@@ -246,7 +256,7 @@ void WorkSharing::open_offer(Job& job, bool draining) {
   m_offers[job.id] = offer;
   // Spend the announced free workers, the most free first (which peer takes it, the bids decide).
   auto most = std::max_element(m_peers.begin(), m_peers.end(), [](const auto& a, const auto& b) {
-    return a.second.free - a.second.offered < b.second.free - b.second.offered;
+    return a.second.load.free_workers - a.second.offered < b.second.load.free_workers - b.second.offered;
   });
   if (most != m_peers.end()) ++most->second.offered;
 }

@@ -81,14 +81,15 @@ class WorkSharing {
   /// The server that holds a job we own in `round`, when its claim beats ours: a done claim, or
   /// an owner with a lower (round, server id) — two owners, one keeps it (README "conflicts").
   [[nodiscard]] std::optional<std::string> overruled(const std::string& id, std::uint32_t round) const;
-  /// Another server came or spoke (alive, with its free workers) or went (its ServerInfo lost
-  /// liveliness).
-  void note_peer(const std::string& server_id, bool alive, int free_workers = 0);
+  /// Another server came or spoke (alive, with its load) or went (its ServerInfo lost liveliness).
+  void note_peer(const std::string& server_id, bool alive, const PeerLoad& load = {});
 
   // --- work stealing (README "Several servers on one domain", offers)
   /// How many queued jobs this server may offer now: the free workers the other servers announced
-  /// in their last ServerInfo, less what this server offered since (a fresh ServerInfo counts
-  /// afresh, at most one a second each), so a stale announcement does not draw offer after offer.
+  /// in their last ServerInfo, less what this server offered since they last said something new
+  /// (other free workers or jobs done), or at the latest 3 s ago. So a peer that did not take an
+  /// offer (it does not know the job) is not offered job after job, and the same word read again
+  /// each second does not draw offer after offer.
   [[nodiscard]] std::size_t offer_capacity() const;
   [[nodiscard]] bool has_peers() const { return !m_peers.empty(); }
   /// Whether a bid of ours to run a job is undecided: a burst is being elected, our load and the
@@ -160,10 +161,11 @@ class WorkSharing {
     std::int64_t load = 0;
     Clock::time_point decide_at{};
   };
-  /// A peer's free workers by its last ServerInfo, and how many of our offers went out since.
+  /// A peer's load by its last ServerInfo, and how many of our offers went out since it changed.
   struct Peer {
-    int free = 0;
+    PeerLoad load;
     int offered = 0;
+    Clock::time_point counted_at{};  ///< when its free workers were counted afresh
   };
   void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
   /// 1000 × (queued + running + bidding to run) / workers.
