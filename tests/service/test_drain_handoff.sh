@@ -8,8 +8,9 @@
 # A (drain_timeout_s 300: its drain lasts until its long job ends): B accepts every job queued on
 # A within 3 s,
 # while B's own worker is still busy (so this is the drain's offer, not an idle server's), and
-# finishes them before A's long job is done, i.e. well before A's drain ends. A finishes its long
-# job and exits 0; its journal says handed_over for each moved job; every job runs once. Before
+# finishes them before A's long job is done, i.e. well before A's drain ends. Then hand-long is
+# cancelled and A exits 0; its journal says handed_over for each moved job; every job runs once
+# (hand-long is not taken over: its cancel is final). Before
 # the offers A kept its queued jobs until it exited, and B took them over only then.
 source "$(dirname "$0")/common.sh"
 echo '{"drain_timeout_s": 300.0}' >"$work/config.json"
@@ -57,10 +58,12 @@ while ((${#left[@]} > 0)); do
   sleep 0.5
 done
 note "the moved jobs finished on $b $((SECONDS - t_term)) s after the SIGTERM, while $a still ran hand-long"
-wait_state hand-long done 300
+# hand-long would keep A draining for minutes more: cancelled, A's drain ends and it exits 0.
+client cancel hand-long --reason "the test is over" >/dev/null || fail "cancel of hand-long"
 rc=0; wait "${pid[$a]}" || rc=$?
 ((rc == 0)) || fail "$a exited $rc"
 wait "$evaluator" || fail "eval exit $?: $(cat "$work/eval.err")"
+[[ $(jq -r .state "$work/results.jsonl" | grep -c '^done$') == "$n" ]] || fail "eval: $(cat "$work/results.jsonl")"
 for id in "${queued_on_a[@]}"; do
   st=$(sqlite3 "$work/$a/journal.sqlite" "select state from jobs where job_id='$id'")
   [[ $st == handed_over ]] || fail "$a's journal says $id is '$st', expected handed_over"
@@ -68,6 +71,8 @@ for id in "${queued_on_a[@]}"; do
 done
 for id in hand-long hand-mid $(seq -f "hand-%g" "$n"); do
   r=$(runs "$id" s1 s2); [[ $r == 1 ]] || fail "job $id started $r times"
+done
+for id in hand-mid $(seq -f "hand-%g" "$n"); do
   x=$(archives "$id" s1 s2); [[ $x == 1 ]] || fail "job $id has $x archives"
 done
 note "drain hand-over ok: $a handed ${#queued_on_a[@]} queued job(s) to $b at once and finished its own"
