@@ -204,8 +204,8 @@ int Server::Impl::run() {
     dispose_expired();
     // Once a second, and at once (at most 5 times a second) when our free workers changed: the
     // others offer us queued jobs by it (work stealing), so a worker that became free says so.
-    const int free_workers = free_workers_now();
-    if (Clock::now() >= next_info || (free_workers != m_info_free && Clock::now() >= m_info_at + std::chrono::milliseconds(200))) {
+    const bool free_changed = free_workers_now() != m_info_free;
+    if (Clock::now() >= next_info || (free_changed && Clock::now() >= m_info_at + std::chrono::milliseconds(200))) {
       publish_info();
       next_info = Clock::now() + std::chrono::seconds(1);
     }

@@ -237,7 +237,9 @@ bool WorkSharing::electing() const {
 
 std::size_t WorkSharing::offer_capacity() const {
   std::size_t free = 0;
-  for (const auto& [id, peer] : m_peers) free += static_cast<std::size_t>(std::max(0, peer.load.free_workers - peer.offered));
+  for (const auto& [id, peer] : m_peers) {
+    free += static_cast<std::size_t>(std::max(0, peer.load.free_workers - peer.offered));
+  }
   return free;
 }
 
