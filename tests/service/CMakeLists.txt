@@ -85,6 +85,8 @@ set(_service_tests
   bus_fuzz:160
   split_verdict:161
   checkpoint_kill:180
+  work_stealing:190
+  drain_handoff:191
 )
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
