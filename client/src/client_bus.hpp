@@ -21,6 +21,10 @@ namespace winnow::client {
 struct Options {
   std::uint32_t domain_id = 0;
   double timeout_s = 10.0;   ///< discovery and answer timeout
+  /// With DDS Security: the client's identity (its certificate's CN). Requests, cancels and crop
+  /// sets are written in the partition `owner.<identity>`, the only one its permissions allow,
+  /// and a request's owner defaults to it. Empty: the default partition (README "Security").
+  std::string identity;
 };
 
 class ClientBus {
@@ -50,11 +54,14 @@ class ClientBus {
     say_no_server();
     return false;
   }
-  /// Opens a writer on `topic` and reaches a server with it (reach_server); nullopt when none
-  /// answered (already said on stderr).
+  /// Opens a writer on `topic` (requests, cancels, crop sets: in the identity's partition, see
+  /// Options::identity) and reaches a server with it (reach_server); nullopt when none answered
+  /// (already said on stderr).
   template <class T>
   [[nodiscard]] std::optional<dds::DataWriter<T>> open_writer(const dds::Topic<T>& topic, const dds::Qos& qos) {
-    std::optional<dds::DataWriter<T>> writer(std::in_place, participant, topic, qos);
+    dds::Qos writer_qos = qos;
+    if (!m_options.identity.empty()) writer_qos.partition(msg::owner_partition(m_options.identity).c_str());
+    std::optional<dds::DataWriter<T>> writer(std::in_place, participant, topic, writer_qos);
     if (!reach_server(*writer)) writer.reset();
     return writer;
   }

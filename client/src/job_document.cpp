@@ -32,8 +32,10 @@ void fill_request(const json& document, msg::JobRequest& request, std::vector<st
   if (request.preset == nullptr) msg::assign(request.preset, "");
   if (request.crop_set_id == nullptr) msg::assign(request.crop_set_id, "");
   if (request.owner == nullptr) {
+    // With an identity (winnow --identity, WINNOW_IDENTITY) the server takes the owner from it.
+    const char* identity = std::getenv("WINNOW_IDENTITY");
     const char* user = std::getenv("USER");
-    msg::assign(request.owner, user ? user : "");
+    msg::assign(request.owner, identity && *identity ? identity : user ? user : "");
   }
   request.submitted_unix_ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();

@@ -16,7 +16,8 @@ namespace winnow::client {
 [[nodiscard]] std::optional<nlohmann::json> read_json_file(const std::string& path, std::vector<std::string>& errors);
 
 /// Builds the IDL request from a job document (README "Client CLI"); problems are appended.
-/// Absent strings become "", the owner defaults to $USER, and the submit time is now.
+/// Absent strings become "", the owner defaults to $WINNOW_IDENTITY (winnow --identity), else
+/// $USER, and the submit time is now.
 void fill_request(const nlohmann::json& document, msg::JobRequest& request, std::vector<std::string>& errors);
 
 }  // namespace winnow::client

@@ -30,6 +30,19 @@ int main(int argc, char** argv) {
       ->envname("WINNOW_DOMAIN")
       ->check(CLI::Range(0, 232));  // Cyclone DDS 0.10's domain ids (its port mapping)
   app.add_option("-t,--timeout", options.timeout_s, "seconds to wait for a server or an answer")->check(CLI::PositiveNumber);
+  app.add_option("--identity", options.identity,
+                 "with DDS Security: this client's identity (its certificate's CN); requests, cancels and crop sets "
+                 "go in the partition owner.<identity>, and it is a request's default owner (default $WINNOW_IDENTITY)")
+      ->envname("WINNOW_IDENTITY")
+      ->check([](const std::string& name) -> std::string {
+        // A partition name, not a pattern: no '*', '?' or '[' (deploy/security/make-identities.sh's names).
+        for (char c : name) {
+          const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                          c == '.' || c == '-';
+          if (!ok) return "'" + name + "': use letters, digits, '_', '.' and '-' (a certificate CN)";
+        }
+        return {};
+      });
 
   SubmitArgs submit_args;
   auto* submit_cmd = app.add_subcommand("submit", "submit a job; prints its id");
@@ -40,7 +53,7 @@ int main(int argc, char** argv) {
   submit_cmd->add_option("--crop-file", submit_args.crop_file, "publish this crop set file first");
   submit_cmd->add_option("-s,--set", submit_args.sets, "crop.<field>=<value> or settings.<field>=<value>");
   submit_cmd->add_option("--priority", submit_args.priority, "higher runs first")->each([&](const std::string&) { submit_args.priority_given = true; });
-  submit_cmd->add_option("--owner", submit_args.owner, "owner (default $USER)");
+  submit_cmd->add_option("--owner", submit_args.owner, "owner (default --identity, else $USER)");
   submit_cmd->add_flag("-w,--wait", submit_args.wait, "wait until the job ends; print the fit");
   submit_cmd->add_flag("--watch", submit_args.watch, "watch the live curve until the job ends");
   submit_cmd->add_flag("--json", submit_args.json, "with --wait: print the result as JSON");
@@ -142,6 +155,8 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? exit_code::ok : exit_code::usage;
   }
+  // One source for a request's default owner (fill_request), whether --identity or the variable gave it.
+  if (!options.identity.empty()) setenv("WINNOW_IDENTITY", options.identity.c_str(), 1);
   if (!since.empty()) {
     std::string error;
     filter.since_ns = parse_since(since, now_unix_ns(), error);
@@ -169,8 +184,12 @@ int main(int argc, char** argv) {
     if (analyse_cmd->parsed()) return analyse(options, analyse_args);
     if (compare_cmd->parsed()) return compare(measured_file, compare_ids, sweep_file, compare_archive, tolerance, json);
   } catch (const winnow::dds::Error& e) {
+    const bool refused = std::string_view(e.what()).find("Not Allowed By Security") != std::string_view::npos;
     std::cerr << "winnow: DDS error: " << e.what()
-              << " (check CYCLONEDDS_URI and the domain id; ids above 232 do not work)\n";
+              << (refused ? " (this identity's DDS Security permissions do not allow it: --identity must be the CN of "
+                            "the certificate in CYCLONEDDS_URI, and a client may only write requests, cancels and "
+                            "crop sets; README \"Security\")\n"
+                          : " (check CYCLONEDDS_URI and the domain id; ids above 232 do not work)\n");
     return exit_code::bus_error;
   } catch (const std::exception& e) {
     std::cerr << "winnow: " << e.what() << "\n";

@@ -54,7 +54,8 @@ Admission::Admission(const ServerConfig& config)
   }
 }
 
-Verdict Admission::check(const msg::JobRequest& request, const std::function<bool(const std::string&)>& known) {
+Verdict Admission::check(const msg::JobRequest& request, const std::string& writer,
+                         const std::function<bool(const std::string&)>& known) {
   const std::string_view id_view = msg::text(request.job_id);
   const std::string id(id_view);
   if (id.size() > m_max_id_bytes) {
@@ -88,6 +89,19 @@ Verdict Admission::check(const msg::JobRequest& request, const std::function<boo
     }
     if (auto problem = utf8_problem(field, value)) return reject(id, std::move(*problem));
   }
+  if (m_config.owner_from_identity) {
+    // Rejected rather than overwritten: a client that names another owner is told so at once.
+    if (writer.empty()) {
+      return reject(id, "owner: the request's writer has no identity; with owner_from_identity a request must come "
+                        "from a client in its partition " + std::string(msg::owner_partition_prefix) +
+                        "<name> (winnow --identity, README \"Security\")");
+    }
+    const std::string_view owner = msg::text(request.owner);
+    if (!owner.empty() && owner != writer) {
+      return reject(id, "owner = \"" + shown(owner) + "\": not the identity of the request's writer, \"" + shown(writer) +
+                            "\" (owner_from_identity: a client submits as itself)");
+    }
+  }
   // Before the request becomes JSON: a sequence of 10⁶ times is refused without copying it.
   if (request.settings.snapshot_times_s && request.settings.snapshot_times_s->_length > m_config.max_snapshots) {
     return reject(id, "settings.snapshot_times_s: " + std::to_string(request.settings.snapshot_times_s->_length) +
@@ -95,6 +109,7 @@ Verdict Admission::check(const msg::JobRequest& request, const std::function<boo
                           " (this server's max_snapshots)");
   }
   nlohmann::json request_json = msg::to_json(request);
+  if (m_config.owner_from_identity) request_json["owner"] = writer;
   const std::string set_id = request_json.value("crop_set_id", std::string());
   if (!set_id.empty() && !m_crop_sets.contains(set_id)) {
     // The set and the request travel on different topics: give the set a moment to arrive.

@@ -45,8 +45,11 @@ class Admission {
   explicit Admission(const ServerConfig& config);
 
   /// A request as it arrives. `known(id)` says whether the server already has the job (it logs why);
-  /// it is asked only about a well-formed id, before the fields are looked at.
-  [[nodiscard]] Verdict check(const msg::JobRequest& request, const std::function<bool(const std::string&)>& known);
+  /// it is asked only about a well-formed id, before the fields are looked at. `writer`: the
+  /// identity of its writer; with owner_from_identity it is the job's owner (a request naming
+  /// another owner, or without a writer identity, is rejected).
+  [[nodiscard]] Verdict check(const msg::JobRequest& request, const std::string& writer,
+                              const std::function<bool(const std::string&)>& known);
   /// The waiting requests whose crop set has arrived (unless expired_only) or whose wait is over,
   /// each resolved: admit or reject.
   [[nodiscard]] std::vector<Verdict> check_waiting(bool expired_only);

@@ -66,9 +66,9 @@ Bus::Bus(const ServerConfig& config, spdlog::logger& log)
       m_self{host_name(), static_cast<std::int64_t>(getpid()), m_started_ns, true},
       m_participant(config.domain_id),
       m_topics(m_participant),
-      m_crop_set_reader(m_participant, m_topics.crop_set, msg::crop_set_qos()),
-      m_request_reader(m_participant, m_topics.request, msg::request_qos()),
-      m_cancel_reader(m_participant, m_topics.cancel, msg::cancel_qos()),
+      m_crop_set_reader(m_participant, m_topics.crop_set, msg::crop_set_qos().partition(msg::any_partition)),
+      m_request_reader(m_participant, m_topics.request, msg::request_qos().partition(msg::any_partition)),
+      m_cancel_reader(m_participant, m_topics.cancel, msg::cancel_qos().partition(msg::any_partition)),
       m_info_reader(m_participant, m_topics.info, msg::server_info_qos()),
       m_claim_reader(m_participant, m_topics.claim, msg::claim_qos()),
       m_status_writer(m_participant, m_topics.status, msg::status_qos()),
@@ -89,6 +89,27 @@ Bus::Bus(const ServerConfig& config, spdlog::logger& log)
   m_waitset.attach(m_cancel_ready.handle(), 3);
   m_waitset.attach(m_info_ready.handle(), 4);
   m_waitset.attach(m_claim_ready.handle(), 5);
+}
+
+std::string Bus::writer_identity(dds_entity_t reader, dds_instance_handle_t publication) const {
+  // The writer's QoS as discovery brought it; null when the writer is no longer matched (it left
+  // between its write and our take): no identity, so nothing it wrote is taken as its owner's.
+  dds_builtintopic_endpoint_t* writer = dds_get_matched_publication_data(reader, publication);
+  if (writer == nullptr) return {};
+  std::string identity;
+  std::uint32_t count = 0;
+  char** names = nullptr;
+  if (writer->qos != nullptr && dds_qget_partition(writer->qos, &count, &names)) {
+    // Exactly one partition, `owner.<name>`: a writer in several could be granted one and name another.
+    if (count == 1 && names[0] != nullptr) {
+      const std::string_view name(names[0]);
+      if (name.starts_with(msg::owner_partition_prefix)) identity = name.substr(msg::owner_partition_prefix.size());
+    }
+    for (std::uint32_t i = 0; i < count; ++i) dds_free(names[i]);
+    dds_free(names);
+  }
+  dds_builtintopic_free_endpoint(writer);
+  return identity;
 }
 
 void Bus::take_requests_from_now(bool taking) {

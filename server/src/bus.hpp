@@ -71,20 +71,26 @@ class Bus {
   // --- what arrives (each calls fn for every valid sample taken)
   template <class Fn>
   void take_crop_sets(Fn&& fn) { take_valid(m_crop_set_reader, fn); }
-  /// fn(request) for each valid request; gone(job id) for each request that is no longer alive
-  /// (its client disposed it or went away; the ids that fit max_string_bytes).
+  /// fn(request, writer) for each valid request (writer: its writer's identity, see
+  /// writer_identity); gone(job id) for each request that is no longer alive (its client disposed
+  /// it or went away; the ids that fit max_string_bytes).
   template <class Fn, class Gone>
   void take_requests(Fn&& fn, Gone&& gone) {
     m_request_reader.take([&](const msg::JobRequest& request, const dds_sample_info_t& info) {
-      if (info.valid_data) fn(request);
+      if (info.valid_data) fn(request, identity_of(m_request_reader, info));
       const std::string_view id = msg::text(request.job_id);
       if (info.instance_state != DDS_IST_ALIVE && !id.empty() && id.size() <= m_config.max_string_bytes) {
         gone(std::string(id));
       }
     });
   }
+  /// fn(cancel, writer) for each valid cancel (writer: as for take_requests).
   template <class Fn>
-  void take_cancels(Fn&& fn) { take_valid(m_cancel_reader, fn); }
+  void take_cancels(Fn&& fn) {
+    m_cancel_reader.take([&](const msg::JobCancel& cancel, const dds_sample_info_t& info) {
+      if (info.valid_data) fn(cancel, identity_of(m_cancel_reader, info));
+    });
+  }
   /// fn(server id, alive) for each other server that appeared (alive) or went away. A server id
   /// that is oversized or not UTF-8 is passed over (logged). namesake(process) for each sample
   /// of our own server id written by another process (ServerProcess says which; README
@@ -148,6 +154,16 @@ class Bus {
     reader.take([&](const T& sample, const dds_sample_info_t& info) {
       if (info.valid_data) fn(sample);
     });
+  }
+
+  /// The identity DDS Security vouches for behind a sample: `<name>` of its writer's only
+  /// partition `owner.<name>` (the permissions grant a client publish rights only there). Empty
+  /// when the writer is in the default partition (no security), in several, or no longer known.
+  [[nodiscard]] std::string writer_identity(dds_entity_t reader, dds_instance_handle_t publication) const;
+  /// writer_identity of a sample's writer when owner_from_identity asks for it (a lookup per sample), else "".
+  template <class T>
+  [[nodiscard]] std::string identity_of(const dds::DataReader<T>& reader, const dds_sample_info_t& info) const {
+    return m_config.owner_from_identity ? writer_identity(reader.handle(), info.publication_handle) : std::string();
   }
 
   [[nodiscard]] ServerProcess process_of(const msg::ServerInfo& info, const dds_sample_info_t& sample_info) const;

@@ -53,7 +53,14 @@ void JobLedger::accept(const std::string& id, const nlohmann::json& request,
   bool cancelled_early = false;
   {
     std::lock_guard lock(m_mutex);
-    cancelled_early = m_early_cancels.erase(id) > 0;
+    if (const auto early = m_early_cancels.find(id); early != m_early_cancels.end()) {
+      cancelled_early = !m_config.owner_from_identity || early->second == job->owner;
+      if (!cancelled_early) {
+        m_log.warn("ignored a cancel of job {} by '{}': the job's owner is '{}' (owner_from_identity)", id,
+                   shown(early->second), shown(job->owner));
+      }
+      m_early_cancels.erase(early);
+    }
   }
   if (cancelled_early) return finish(*job, JobState::cancelled, "cancelled before it was accepted");
   const JobPlan plan = job_plan(*job->config);
@@ -271,9 +278,9 @@ void JobLedger::cancel_row(const JournalEntry& entry, const std::string& reason)
   forget(entry.job_id);
 }
 
-void JobLedger::cancel_on_arrival(const std::string& id) {
+void JobLedger::cancel_on_arrival(const std::string& id, const std::string& writer) {
   std::lock_guard lock(m_mutex);
-  if (m_early_cancels.size() < 10000) m_early_cancels.insert(id);
+  if (m_early_cancels.size() < 10000) m_early_cancels.emplace(id, writer);
 }
 
 void JobLedger::hand_over(Job& job, const std::string& reason) {

@@ -145,8 +145,9 @@ class JobLedger {
   /// A client's cancel of a job of our journal that is not held here and not finished (a drain
   /// interrupted it; it would run again after a restart): cancelled now.
   void cancel_row(const JournalEntry& entry, const std::string& reason);
-  /// A cancel for a job not seen yet: applied if it is accepted later (at most 10 000 remembered).
-  void cancel_on_arrival(const std::string& id);
+  /// A cancel for a job not seen yet: applied if it is accepted later (at most 10 000 remembered),
+  /// with owner_from_identity only if `writer` (its writer's identity) is the job's owner.
+  void cancel_on_arrival(const std::string& id, const std::string& writer);
   /// Another server holds a job held here: a queued one is handed over at once, a running one
   /// stops at the engine's next check.
   void hand_over(Job& job, const std::string& reason);
@@ -200,7 +201,7 @@ class JobLedger {
   std::map<std::string, std::shared_ptr<Job>> m_jobs;                  ///< queued or running here
   std::deque<std::pair<Clock::time_point, std::string>> m_finished;    ///< for the retention, oldest first
   std::multiset<std::string> m_retained;                               ///< the ids in m_finished
-  std::set<std::string> m_early_cancels;                               ///< cancels of ids not seen yet
+  std::map<std::string, std::string> m_early_cancels;                  ///< cancels of ids not seen yet → their writer
   std::atomic<int> m_running{0};
   std::atomic<std::uint64_t> m_done{0};
   mutable std::mutex m_rate_mutex;  ///< guards the two below

@@ -156,9 +156,9 @@ int Server::Impl::run() {
         guarded(*m_log, "crop set " + shown(msg::text(set.set_id)), [&] { handle_crop_set(set); });
       });
       m_bus.take_requests(
-          [&](const msg::JobRequest& request) {
+          [&](const msg::JobRequest& request, const std::string& writer) {
             const std::string_view id = msg::text(request.job_id);
-            if (auto error = guarded(*m_log, "request " + shown(id), [&] { handle_request(request); })) {
+            if (auto error = guarded(*m_log, "request " + shown(id), [&] { handle_request(request, writer); })) {
               if (id.size() <= m_config.max_string_bytes) answer_failed_request(std::string(id), *error);
             }
           },
@@ -174,8 +174,8 @@ int Server::Impl::run() {
         elect();
       }
     }
-    m_bus.take_cancels([&](const msg::JobCancel& cancel) {
-      guarded(*m_log, "cancel of job " + shown(msg::text(cancel.job_id)), [&] { handle_cancel(cancel); });
+    m_bus.take_cancels([&](const msg::JobCancel& cancel, const std::string& writer) {
+      guarded(*m_log, "cancel of job " + shown(msg::text(cancel.job_id)), [&] { handle_cancel(cancel, writer); });
     });
     if (m_state == LifecycleState::draining) {
       if (m_ledger.running() == 0) break;

@@ -5,8 +5,8 @@
 
 namespace winnow::server {
 
-void Server::Impl::handle_request(const msg::JobRequest& request) {
-  act_on(m_admission.check(request, [&](const std::string& id) {
+void Server::Impl::handle_request(const msg::JobRequest& request, const std::string& writer) {
+  act_on(m_admission.check(request, writer, [&](const std::string& id) {
     if (m_ledger.find(id) || m_sharing.is_candidate(id)) return true;
     if (const auto finisher = m_sharing.finished_by(id)) {
       m_log->info("job {} was finished by server {}; not running it", id, *finisher);
@@ -90,7 +90,7 @@ void Server::Impl::act_on_guarded(Verdict verdict) {
   }
 }
 
-void Server::Impl::handle_cancel(const msg::JobCancel& cancel) {
+void Server::Impl::handle_cancel(const msg::JobCancel& cancel, const std::string& writer) {
   const std::string_view id_view = msg::text(cancel.job_id);
   if (id_view.size() > m_config.max_string_bytes) return;  // no job has such an id
   if (auto problem = utf8_problem("job_id", id_view)) {
@@ -102,15 +102,31 @@ void Server::Impl::handle_cancel(const msg::JobCancel& cancel) {
   // The cancel stands whatever its reason says; a reason that is not UTF-8 is kept escaped.
   if (auto problem = utf8_problem("reason", reason)) m_log->warn("cancel of job {}: {}", shown(id), *problem);
   const std::string why = reason.empty() ? "cancelled by client" : "cancelled: " + shown(reason, 200);
+  // With DDS Security the writer's identity is vouched for (its partition): only the job's owner
+  // cancels it. A job not held here is checked where it is (its row below, or on arrival).
+  if (m_config.owner_from_identity) {
+    if (writer.empty()) {
+      m_log->warn("ignored a cancel of job {}: its writer has no identity (owner_from_identity: a cancel must come "
+                  "from a client in its partition {}<name>)", shown(id), msg::owner_partition_prefix);
+      return;
+    }
+    if (const auto job = m_ledger.find(id); job && job->owner != writer) return refuse_cancel(id, writer, job->owner);
+  }
   if (m_ledger.cancel(id, why)) return;
   // A job we only stand by for (another server owns it) is cancelled by its owner; the note
-  // matters only if we take it over. Not seen yet: noted for its arrival.
+  // matters only if we take it over. Not seen yet: noted for its arrival, with who sent it.
   const auto row = m_journal.find(id);
-  if (!row || m_sharing.is_candidate(id)) return m_ledger.cancel_on_arrival(id);
+  if (!row || m_sharing.is_candidate(id)) return m_ledger.cancel_on_arrival(id, writer);
+  if (m_config.owner_from_identity && row->owner != writer) return refuse_cancel(id, writer, row->owner);
   // Finished here, or another server's now: nothing to do. Ours and unfinished but not held (a
   // drain interrupted it, or its worker requeued it as this cancel came): cancelled now, so it
   // does not run again after a restart.
   if (row->state == JobState::queued || row->state == JobState::running) m_ledger.cancel_row(*row, why);
+}
+
+void Server::Impl::refuse_cancel(const std::string& id, const std::string& writer, const std::string& owner) {
+  m_log->warn("ignored a cancel of job {} by '{}': the job's owner is '{}' (owner_from_identity)", shown(id),
+              shown(writer), shown(owner));
 }
 
 }  // namespace winnow::server

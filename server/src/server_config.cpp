@@ -91,6 +91,7 @@ void apply_json(const json& document, ServerConfig& config, std::vector<std::str
   read_field(document, "archive_retry_s", config.archive_retry_s, errors);
   read_field(document, "share_work", config.share_work, errors);
   read_field(document, "claim_settle_s", config.claim_settle_s, errors);
+  read_field(document, "owner_from_identity", config.owner_from_identity, errors);
 }
 
 std::vector<std::string> validate(const ServerConfig& c) {
@@ -147,7 +148,8 @@ json to_json(const ServerConfig& c) {
               {"max_attempts", c.max_attempts},
               {"archive_retry_s", c.archive_retry_s},
               {"share_work", c.share_work},
-              {"claim_settle_s", c.claim_settle_s}};
+              {"claim_settle_s", c.claim_settle_s},
+              {"owner_from_identity", c.owner_from_identity}};
 }
 
 }  // namespace winnow::server

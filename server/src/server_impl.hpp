@@ -116,14 +116,19 @@ struct Server::Impl {
   std::optional<JournalEntry> journal_row(const std::string& id);
   /// Whether `id` has a finished archive here; a file of its name that is not one is logged.
   bool archived(const std::string& id);
-  void handle_request(const msg::JobRequest& request);
+  /// `writer`: the identity of the request's writer (Bus::writer_identity; "" when
+  /// owner_from_identity is off), its owner when owner_from_identity is on.
+  void handle_request(const msg::JobRequest& request, const std::string& writer);
   /// A request whose handling threw: rejected with `error`, unless the job is held here already.
   void answer_failed_request(const std::string& id, const std::string& error);
   void act_on(Verdict verdict);
   /// act_on() for one verdict, guarded: a verdict that throws answers its request with rejected.
   void act_on_guarded(Verdict verdict);
   void handle_crop_set(const msg::CropParameterSet& set);
-  void handle_cancel(const msg::JobCancel& cancel);
+  /// With owner_from_identity, only `writer` (the cancel's writer's identity) may cancel its own jobs.
+  void handle_cancel(const msg::JobCancel& cancel, const std::string& writer);
+  /// Logs a cancel of `owner`'s job by another identity, `writer`, which is ignored.
+  void refuse_cancel(const std::string& id, const std::string& writer, const std::string& owner);
   void elect();
   void take_claims();
   void dispose_expired();

@@ -226,7 +226,7 @@ void json_path(Tally& tally, const json& doc) {
 void admit(Tally& tally, const std::string& path, winnow::server::Admission& admission, const msg::JobRequest& request) {
   if (trace) std::cerr << msg::to_json(request).dump(-1, ' ', false, json::error_handler_t::replace).substr(0, 3000) << "\n";
   try {
-    auto verdict = admission.check(request, [](const std::string&) { return false; });
+    auto verdict = admission.check(request, "", [](const std::string&) { return false; });
     if (verdict.kind == winnow::server::Verdict::Kind::wait) {
       auto later = admission.check_waiting(true);  // crop_set_wait_s = 0: the wait is over
       if (later.size() != 1) return tally.fail(path, "a waiting request came back " + std::to_string(later.size()) + " times");

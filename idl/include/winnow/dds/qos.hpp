@@ -64,6 +64,12 @@ class Qos {
     return *this;
   }
 
+  /// One partition (a name, or a pattern with * and ? that a reader matches names with).
+  Qos& partition(const char* name) {
+    dds_qset_partition1(m_qos, name);
+    return *this;
+  }
+
   [[nodiscard]] const dds_qos_t* get() const { return m_qos; }
 
  private:

@@ -53,7 +53,18 @@ inline constexpr std::int32_t sample_history_depth = 256;
 /// Liveliness lease of ServerInfo and JobClaim writers: a dead server's claims lapse after it.
 inline constexpr std::chrono::milliseconds server_lease{3000};
 
-/// The QoS of each topic (readers and writers use the same).
+/// Clients write requests, cancels and crop sets in the partition `owner.<identity>` when they
+/// have an identity (DDS Security: the permissions grant each client only its own; README
+/// "Security"), else in the default partition. Servers read them in every partition.
+inline constexpr std::string_view owner_partition_prefix = "owner.";
+[[nodiscard]] inline std::string owner_partition(std::string_view identity) {
+  return std::string(owner_partition_prefix) + std::string(identity);
+}
+/// The pattern of the servers' request, cancel and crop-set readers: every partition, the default
+/// one ("") included (Cyclone matches a pattern against "" as against any name).
+inline constexpr const char* any_partition = "*";
+
+/// The QoS of each topic (readers and writers use the same, but for the partitions above).
 inline dds::Qos crop_set_qos() { return dds::Qos().reliable().transient_local().keep_last(1); }
 inline dds::Qos request_qos() { return dds::Qos().reliable().transient_local().keep_last(1); }
 inline dds::Qos cancel_qos() { return dds::Qos().reliable().transient_local().keep_last(1); }

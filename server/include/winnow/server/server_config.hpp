@@ -52,6 +52,10 @@ struct ServerConfig {
   double archive_retry_s = 600.0;
   bool share_work = true;             ///< elect one owner per job through JobClaim (README "Several servers on one domain")
   double claim_settle_s = 0.3;        ///< a bid is decided this long after it is written (the others' bids arrive)
+  /// With DDS Security (README "Security"): a request's and a cancel's owner is the identity of
+  /// its writer, read from its partition `owner.<name>` (the permissions let each client write
+  /// only in its own). A request with another owner is rejected, a cancel of another's job ignored.
+  bool owner_from_identity = false;
 
   [[nodiscard]] std::filesystem::path resolved_journal_path() const;
   [[nodiscard]] std::filesystem::path resolved_log_file() const;
