@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The service tier (label "service"): real winnowd and winnow processes over loopback DDS. Each
 # test has its own domain id (101…), so `ctest -j2` is safe.
-add_executable(service_probe service_probe.cpp bus_fuzz.cpp)
+add_executable(service_probe service_probe.cpp bus_fuzz.cpp security_probe.cpp)
 target_link_libraries(service_probe PRIVATE winnow::idl winnow::config hdf5::hdf5)
 winnow_target_defaults(service_probe)
 

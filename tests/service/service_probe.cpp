@@ -19,7 +19,13 @@
 //                                            {job id: ["state@server", …]} (the soak test)
 //   service_probe fuzz DOMAIN SAMPLES SEED   the bus fuzzer (bus_fuzz.cpp): SAMPLES seeded raw samples on
 //                                            every topic; exit 0 when every request got one final state
+//   service_probe unauthenticated DOMAIN SECONDS   every endpoint of the bus; exit 0 when none matched
+//                                            and no participant was discovered (security_probe.cpp)
+//   service_probe forge DOMAIN JOB SERVER    forged claim, status, result and server info; exit 0 when
+//                                            every writer was refused
+//   service_probe rtt DOMAIN COUNT           discovery time and COUNT request → status round trips
 #include "bus_fuzz.hpp"
+#include "security_probe.hpp"
 
 #include "winnow/dds/domain_participant.hpp"
 #include "winnow/dds/wait_set.hpp"
@@ -596,7 +602,17 @@ int main(int argc, char** argv) {
     return winnow::probe::bus_fuzz(static_cast<std::uint32_t>(std::stoul(args[1])), std::stol(args[2]),
                                    std::stoull(args[3]));
   }
+  if (args.size() == 3 && args[0] == "unauthenticated") {
+    return winnow::probe::unauthenticated(static_cast<std::uint32_t>(std::stoul(args[1])), std::stod(args[2]));
+  }
+  if (args.size() == 4 && args[0] == "forge") {
+    return winnow::probe::forge(static_cast<std::uint32_t>(std::stoul(args[1])), args[2], args[3]);
+  }
+  if (args.size() == 3 && args[0] == "rtt") {
+    return winnow::probe::round_trip(static_cast<std::uint32_t>(std::stoul(args[1])), std::stoi(args[2]));
+  }
   std::cerr << "usage: service_probe archive-json FILE | burst DOMAIN COUNT GOOD | utf8 DOMAIN | cancel-early DOMAIN COUNT PREFIX"
-               " | claims DOMAIN SECONDS | finals DOMAIN STOP_FILE | fuzz DOMAIN SAMPLES SEED\n";
+               " | claims DOMAIN SECONDS | finals DOMAIN STOP_FILE | fuzz DOMAIN SAMPLES SEED"
+               " | unauthenticated DOMAIN SECONDS | forge DOMAIN JOB SERVER | rtt DOMAIN COUNT\n";
   return 2;
 }
