@@ -91,6 +91,22 @@ foreach(entry ${_service_tests})
     ENVIRONMENT "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
+# DDS Security (README "Security"): the same scripts' helpers with WINNOW_TEST_SECURITY=1, which
+# makes a test PKI in the work folder (deploy/security/make-identities.sh) and starts every server
+# and client with an identity. name:domain:script; security_takeover is test_takeover.sh secured.
+foreach(entry security_unauthenticated:185:security_unauthenticated security_forge:186:security_forge
+              security_cancel:187:security_cancel security_takeover:188:takeover)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 name)
+  list(GET parts 1 domain)
+  list(GET parts 2 script)
+  add_test(NAME service_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${script}.sh)
+  set_tests_properties(service_${name} PROPERTIES
+    LABELS "service"
+    TIMEOUT ${_timeout}
+    ENVIRONMENT "WINNOW_TEST_SECURITY=1;WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+endforeach()
+
 # The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
 set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT ${_soak_timeout})
 

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Shared helpers of the service tests (sourced). Environment from CMake: WINNOWD, WINNOW, PROBE,
-# WINNOW_TEST_DOMAIN, WINNOW_TEST_DIR, WINNOW_SOURCE_DIR, CYCLONEDDS_URI (loopback).
+# WINNOW_TEST_DOMAIN, WINNOW_TEST_DIR, WINNOW_SOURCE_DIR, CYCLONEDDS_URI (loopback), and
+# WINNOW_TEST_SECURITY=1 for the security tests (below).
 set -euo pipefail
 : "${WINNOWD:?}" "${WINNOW:?}" "${WINNOW_TEST_DOMAIN:?}" "${WINNOW_TEST_DIR:?}"
 domain=$WINNOW_TEST_DOMAIN
@@ -9,6 +10,21 @@ rm -rf "$work"
 mkdir -p "$work"
 tiny=$WINNOW_SOURCE_DIR/examples/jobs/tiny.json
 servers=()
+plain_uri=$CYCLONEDDS_URI   # the loopback configuration, without DDS Security
+
+# DDS Security (README "Security"), with WINNOW_TEST_SECURITY=1: a test PKI in $work/pki made by
+# deploy/security/make-identities.sh (servers s1…s3, clients alice and bob); every server starts
+# with its identity and owner_from_identity, every client() runs as $CLIENT_IDENTITY (alice).
+secure=${WINNOW_TEST_SECURITY:-0}
+pki=$work/pki
+if [[ $secure == 1 ]]; then
+  "$WINNOW_SOURCE_DIR/deploy/security/make-identities.sh" -o "$pki" --server s1 --server s2 --server s3 \
+    --client alice --client bob >/dev/null
+  echo '{"owner_from_identity": true}' >"$pki/winnowd-test.json"
+fi
+# identity_uri ROLE NAME: CYCLONEDDS_URI as it is now (a short lease appended, say) plus the
+# identity's Security fragment (ROLE: servers or clients)
+identity_uri() { echo "$CYCLONEDDS_URI,file://$pki/$1/$2/security.xml"; }
 
 fail() { echo "FAIL: $*" >&2; for f in "$work"/*/winnowd.log; do [[ -f $f ]] && { echo "--- $f" >&2; tail -20 "$f" >&2; }; done; exit 1; }
 note() { echo "# $*" >&2; }
@@ -17,8 +33,10 @@ note() { echo "# $*" >&2; }
 start_server() {
   local name=$1; shift
   mkdir -p "$work/$name"
-  "$WINNOWD" --domain "${SERVER_DOMAIN:-$domain}" --server-id "$name" --archive-dir "$work/$name" \
-    --log-level "${LOG_LEVEL:-info}" "$@" >"$work/$name.out" 2>&1 &
+  local secure_args=() uri=$CYCLONEDDS_URI
+  [[ $secure == 1 ]] && { secure_args=(--config "$pki/winnowd-test.json"); uri=$(identity_uri servers "$name"); }
+  CYCLONEDDS_URI=$uri "$WINNOWD" --domain "${SERVER_DOMAIN:-$domain}" --server-id "$name" --archive-dir "$work/$name" \
+    --log-level "${LOG_LEVEL:-info}" "${secure_args[@]}" "$@" >"$work/$name.out" 2>&1 &
   server_pid=$!
   servers+=("$server_pid")
 }
@@ -54,7 +72,20 @@ client() {
     args+=("$a")
     prev=$a
   done
-  "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${args[@]}"
+  if [[ $secure == 1 ]]; then
+    local who=${CLIENT_IDENTITY:-alice}
+    CYCLONEDDS_URI=$(identity_uri clients "$who") "$WINNOW" --identity "${CLIENT_AS:-$who}" --domain "${CLIENT_DOMAIN:-$domain}" "${args[@]}"
+  else
+    "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${args[@]}"
+  fi
+}
+# assert_unauthenticated_sees_nothing [seconds]: a participant without DDS Security matches none
+# of the servers' readers and writers (service_probe unauthenticated)
+assert_unauthenticated_sees_nothing() {
+  local out
+  out=$(CYCLONEDDS_URI=$plain_uri "$PROBE" unauthenticated "$domain" "${1:-3}") ||
+    fail "an unauthenticated participant matched the service: $out"
+  note "unauthenticated participant: $out"
 }
 
 # wait_state ID STATE [timeout s]

@@ -82,7 +82,7 @@ int unauthenticated(std::uint32_t domain, double seconds) {
   const dds::DataReader<msg::JobClaim> claim(participant, topics.claim, msg::claim_qos());
   dds_guid_t self{};
   (void)dds_get_guid(participant.handle(), &self);
-  json matched;  // the most each endpoint matched at one moment of the window
+  json matched = json::object();  // the most each endpoint matched at one moment of the window
   std::uint32_t any = 0;
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end) {

@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # SIGKILL the server that runs a job (README "Several servers on one domain"): the other server
 # takes over the killed one's running job and its queued, never started one, and completes both;
-# every job has exactly one archive. Then the killed server restarts: its journal holds both jobs
+# every job has exactly one archive (with WINNOW_TEST_SECURITY=1, service_security_takeover: the
+# same with both servers and the client on DDS Security). Then the killed server restarts: its journal holds both jobs
 # unfinished, but the other server's done claims say they are finished, so it does not rerun them.
 source "$(dirname "$0")/common.sh"
 short_lease
@@ -10,6 +11,8 @@ declare -A pid
 start_server s1 --workers 1; pid[s1]=$server_pid
 start_server s2 --workers 1; pid[s2]=$server_pid
 wait_peers s1 s2
+# Secured (service_security_takeover): the servers are on DDS Security, not the plain bus.
+[[ $secure == 1 ]] && assert_unauthenticated_sees_nothing 1
 n=4
 job_lines takeover "$n" 0.4 >"$work/jobs.jsonl"
 # eval keeps its requests on the bus until every result is in (the client stays alive).
