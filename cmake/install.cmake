@@ -36,6 +36,8 @@ if(WINNOW_BUILD_SERVICE)
   endif()
   install(FILES ${PROJECT_BINARY_DIR}/deploy/winnowd.service DESTINATION ${_winnow_unit_dir})
   install(FILES deploy/winnow.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME winnow.conf)
+  # The test PKI for DDS Security (README "Security"); it needs openssl.
+  install(PROGRAMS deploy/security/make-identities.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/winnow/security)
 endif()
 
 # Bash completion of winnow, from its own command line (`winnow completion bash`).

@@ -11,7 +11,7 @@
 # Idempotent: the CA and every identity already in OUT are kept (their keys are never made
 # again); the governance and permissions are written and signed again each run, and the
 # permissions grant every identity found in OUT (OUT/servers/*, OUT/clients/*), so a second run
-# that adds one client keeps the others working. About 0.1 s per new identity.
+# that adds one client keeps the others working. About 1 s for a CA, 2 servers and 2 clients.
 #
 # Permissions (enforced by the DDS Security access-control plugin, not by winnow):
 #   servers  publish JobStatus, SeparationSample, JobResult, ServerInfo, JobClaim (default
