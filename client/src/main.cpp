@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <string_view>
 
 namespace {
 std::int64_t now_unix_ns() {
