@@ -12,7 +12,7 @@ start_server s1 --workers 1
 wait_log "$work/s1/winnowd.log" "] active" 1 20
 client --timeout 20 submit --file "$tiny" --id victim --set settings.duration_s=1.5 >/dev/null 2>"$work/submit.err" ||
   fail "submit: $(cat "$work/submit.err")"
-wait_state victim running 30
+wait_state victim running 60
 probe_uri=$CYCLONEDDS_URI
 [[ $secure == 1 ]] && probe_uri=$(identity_uri clients alice)
 set +e
@@ -25,7 +25,7 @@ for topic in JobClaim JobStatus JobResult ServerInfo; do
   jq -e --arg t "$topic" '.forgeries[$t] | startswith("refused: ") and contains("Not Allowed By Security")' <<<"$out" >/dev/null ||
     fail "$topic: expected the writer refused as Not Allowed By Security, got $(jq -c --arg t "$topic" '.forgeries[$t]' <<<"$out")"
 done
-wait_state victim done 60
+wait_state victim done 180  # about 6 s alone; minutes on a loaded host
 status=$(client --timeout 5 status victim --json)
 [[ $(jq -r .server_id <<<"$status") == s1 && $(jq -r .owner <<<"$status") == alice ]] ||
   fail "the job's status is not s1's for alice: $status"
