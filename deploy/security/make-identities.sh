@@ -200,4 +200,8 @@ for dir in "$out"/clients/*/; do
   printf 'export CYCLONEDDS_URI=file://%s,file://%s/security.xml\nexport WINNOW_IDENTITY=%s\n' \
     "$network" "$dir" "$(basename "$dir")" >"$dir/env"
 done
+# Keys private to the user who ran this (umask 077 above); everything else readable, so another
+# user (winnowd's) needs only its own key: chown it.
+chmod 755 "$out" "$out/servers" "$out/clients" "$out"/servers/*/ "$out"/clients/*/ 2>/dev/null || true
+find "$out" -type f ! -name '*.key' ! -name 'key.pem' -exec chmod 644 {} +
 echo "$out"
