@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Shared helpers of the service tests (sourced). Environment from CMake: WINNOWD, WINNOW, PROBE,
-# WINNOW_TEST_DOMAIN, WINNOW_TEST_DIR, WINNOW_SOURCE_DIR, CYCLONEDDS_URI (loopback).
+# WINNOW_TEST_DOMAIN, WINNOW_TEST_DIR, WINNOW_SOURCE_DIR, CYCLONEDDS_URI (loopback), and
+# WINNOW_TEST_SECURITY=1 for the security tests (below).
 set -euo pipefail
 : "${WINNOWD:?}" "${WINNOW:?}" "${WINNOW_TEST_DOMAIN:?}" "${WINNOW_TEST_DIR:?}"
 domain=$WINNOW_TEST_DOMAIN
@@ -9,6 +10,21 @@ rm -rf "$work"
 mkdir -p "$work"
 tiny=$WINNOW_SOURCE_DIR/examples/jobs/tiny.json
 servers=()
+plain_uri=$CYCLONEDDS_URI   # the loopback configuration, without DDS Security
+
+# DDS Security (README "Security"), with WINNOW_TEST_SECURITY=1: a test PKI in $work/pki made by
+# deploy/security/make-identities.sh (servers s1…s3, clients alice and bob); every server starts
+# with its identity and owner_from_identity, every client() runs as $CLIENT_IDENTITY (alice).
+secure=${WINNOW_TEST_SECURITY:-0}
+pki=$work/pki
+if [[ $secure == 1 ]]; then
+  "$WINNOW_SOURCE_DIR/deploy/security/make-identities.sh" -o "$pki" --server s1 --server s2 --server s3 \
+    --client alice --client bob >/dev/null
+  echo '{"owner_from_identity": true}' >"$pki/winnowd-test.json"
+fi
+# identity_uri ROLE NAME: CYCLONEDDS_URI as it is now (a short lease appended, say) plus the
+# identity's Security fragment (ROLE: servers or clients)
+identity_uri() { echo "$CYCLONEDDS_URI,file://$pki/$1/$2/security.xml"; }
 
 fail() { echo "FAIL: $*" >&2; for f in "$work"/*/winnowd.log; do [[ -f $f ]] && { echo "--- $f" >&2; tail -20 "$f" >&2; }; done; exit 1; }
 note() { echo "# $*" >&2; }
@@ -17,9 +33,11 @@ note() { echo "# $*" >&2; }
 start_server() {
   local name=$1; shift
   mkdir -p "$work/$name"
-  local args=("$@")
+  local secure_args=() uri=$CYCLONEDDS_URI
+  [[ $secure == 1 ]] && { secure_args=(--config "$pki/winnowd-test.json"); uri=$(identity_uri servers "$name"); }
+  local args=("${secure_args[@]}" "$@")
   [[ ${WINNOW_TEST_TIME_SCALE:-1} != 1 ]] && scale_server_config "$name" args
-  "$WINNOWD" --domain "${SERVER_DOMAIN:-$domain}" --server-id "$name" --archive-dir "$work/$name" \
+  CYCLONEDDS_URI=$uri "$WINNOWD" --domain "${SERVER_DOMAIN:-$domain}" --server-id "$name" --archive-dir "$work/$name" \
     --log-level "${LOG_LEVEL:-info}" "${args[@]}" >"$work/$name.out" 2>&1 &
   server_pid=$!
   servers+=("$server_pid")
@@ -63,29 +81,40 @@ client() {
   done
   local settle=()
   [[ $time_scale != 1 && " ${args[*]} " != *" --settle "* ]] && settle=(--settle "$(scaled 0.5)")
-  "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${settle[@]}" "${args[@]}"
+  if [[ $secure == 1 ]]; then
+    local who=${CLIENT_IDENTITY:-alice}
+    CYCLONEDDS_URI=$(identity_uri clients "$who") "$WINNOW" --identity "${CLIENT_AS:-$who}" --domain "${CLIENT_DOMAIN:-$domain}" "${settle[@]}" "${args[@]}"
+  else
+    "$WINNOW" --domain "${CLIENT_DOMAIN:-$domain}" "${settle[@]}" "${args[@]}"
+  fi
 }
 
-# scale_server_config NAME ARRAY: under a time scale, the server's claim_settle_s (its -c/--config
-# file's, else the default 0.3 s) × the scale, in a copy of that file; ARRAY (winnowd's extra
-# arguments, by name) gets the copy's -c.
+# scale_server_config NAME ARRAY: under a time scale, the server's claim_settle_s (the last
+# -c/--config file's, which winnowd reads, else the default 0.3 s) × the scale, in a copy of that
+# file; ARRAY (winnowd's extra arguments, by name) gets the copy's -c.
 scale_server_config() {
-  local name=$1 i file="" scaled_file="$work/$name.scaled.json"
+  local name=$1 i at=-1 scaled_file="$work/$name.scaled.json"
   local -n server_args=$2
   for ((i = 0; i < ${#server_args[@]}; i++)); do
-    [[ ${server_args[i]} == -c || ${server_args[i]} == --config ]] && file=${server_args[i + 1]}
+    [[ ${server_args[i]} == -c || ${server_args[i]} == --config ]] && at=$((i + 1))
   done
-  if [[ -n $file ]]; then
-    # A file that is not JSON object is the test's own input (a bad configuration): passed as it is.
-    jq -e --argjson k "$time_scale" '.claim_settle_s = ((.claim_settle_s // 0.3) * $k)' "$file" \
+  if ((at >= 0)); then
+    # A file that is not a JSON object is the test's own input (a bad configuration): passed as it is.
+    jq -e --argjson k "$time_scale" '.claim_settle_s = ((.claim_settle_s // 0.3) * $k)' "${server_args[at]}" \
       >"$scaled_file" 2>/dev/null || return 0
+    server_args[at]=$scaled_file
   else
     jq -n --argjson k "$time_scale" '{claim_settle_s: (0.3 * $k)}' >"$scaled_file"
+    server_args+=(--config "$scaled_file")
   fi
-  for ((i = 0; i < ${#server_args[@]}; i++)); do
-    [[ ${server_args[i]} == -c || ${server_args[i]} == --config ]] && server_args[i + 1]=$scaled_file && return 0
-  done
-  server_args+=(--config "$scaled_file")
+}
+# assert_unauthenticated_sees_nothing [seconds]: a participant without DDS Security matches none
+# of the servers' readers and writers (service_probe unauthenticated)
+assert_unauthenticated_sees_nothing() {
+  local out
+  out=$(CYCLONEDDS_URI=$plain_uri "$PROBE" unauthenticated "$domain" "${1:-3}") ||
+    fail "an unauthenticated participant matched the service: $out"
+  note "unauthenticated participant: $out"
 }
 
 # wait_state ID STATE [timeout s]
