@@ -85,6 +85,7 @@ set(_service_tests
   bus_fuzz:160
   split_verdict:161
   checkpoint_kill:180
+  checkpoint_takeover:181
   work_stealing:190
   drain_handoff:191
 )
