@@ -80,6 +80,16 @@ struct Rig {
     }
     return false;
   }
+  /// Until the ledger holds no job `id`: JobLedger::finish journals and publishes the end before it
+  /// forgets the job, so the counts of settled() can read zero while a worker is between the two.
+  bool forgotten(const std::string& id, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (!ledger->find(id)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
 
   ServerConfig config;
   spdlog::logger log{"test", std::make_shared<spdlog::sinks::null_sink_mt>()};
@@ -103,12 +113,12 @@ TEST(JobLedger, JobAskedToStopWhileQueuedIsEndedAsAsked) {
   ASSERT_TRUE(job->ask_stop(StopReason::cancel, "cancelled: test"));
   rig.start_workers(1);
   ASSERT_TRUE(rig.settled(std::chrono::seconds(20))) << "running " << rig.ledger->running();
+  EXPECT_TRUE(rig.forgotten("asked-1", std::chrono::seconds(20)));  // ended, not left held
   const auto row = rig.journal->find("asked-1");
   ASSERT_TRUE(row);
   EXPECT_EQ(row->state, JobState::cancelled) << to_string(row->state);
   EXPECT_EQ(row->reason, "cancelled: test");
   EXPECT_EQ(row->attempt, 0);  // never started
-  EXPECT_FALSE(rig.ledger->find("asked-1"));
 }
 
 TEST(JobLedger, ShutdownOfAJobTakenButNotStartedRequeuesIt) {
