@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The HDF5 archive of a job: plain records in, one file per job out (and back). No engine, no DDS,
 # so the client can read archives too (`winnow export --archive`).
-add_library(winnow_archive STATIC src/archive.cpp src/archive_folder.cpp)
+add_library(winnow_archive STATIC src/archive.cpp src/archive_folder.cpp src/sealed_file.cpp src/xdmf.cpp)
 add_library(winnow::archive ALIAS winnow_archive)
 target_include_directories(winnow_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(ZLIB REQUIRED)  # crc32() of the archive seal (HDF5 links zlib already)

@@ -2,6 +2,7 @@
 # The separation experiment and the virtual calibration tests (straw bending, bulk density, angle of repose), on top of the engine. Pure computation.
 add_library(winnow_experiment
   src/experiment.cpp
+  src/scene.cpp
   src/validation.cpp
   src/bending_test.cpp
   src/bulk_density_test.cpp

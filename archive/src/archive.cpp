@@ -3,18 +3,16 @@
 
 #include "archive_folder.hpp"
 #include "sealed_file.hpp"
+#include "xdmf.hpp"
 
 #include <H5Cpp.h>
-#include <zlib.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
 #include <initializer_list>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <type_traits>
 #include <utility>
@@ -28,6 +26,9 @@ namespace winnow::archive {
 namespace fs = std::filesystem;
 using detail::io_error_note;
 using detail::sync_file;
+using detail::StrawPolylines;
+using detail::straw_polylines;
+using detail::write_xdmf;
 
 namespace {
 
@@ -287,40 +288,6 @@ std::vector<double> read_table(const H5::Group& group, const char* name, std::in
   return data;
 }
 
-
-// The straws of a snapshot as XDMF polylines: one polyline per straw through its nodes in order
-// (straw i: straw_nodes rows offsets[i] .. offsets[i+1] − 1). Straws of one node count (every
-// experiment's: straw_segments + 1) are a Polyline topology, a (straws × nodes) table of node
-// indices; straws that differ are a Mixed topology, per straw the cell type 2 (polyline), its node
-// count and its node indices (XDMF model and format, "Topology": Polyline needs NodesPerElement,
-// Mixed gives each cell's type and, for a polyline, its node count).
-struct StrawPolylines {
-  std::vector<std::int64_t> connectivity;
-  std::size_t straws = 0;
-  std::size_t nodes_per_straw = 0;  ///< 0: the straws differ, Mixed
-};
-
-constexpr std::int64_t xdmf_polyline_cell = 2;
-
-StrawPolylines straw_polylines(const SnapshotRecord& s) {
-  StrawPolylines out;
-  if (s.straw_offsets.size() < 2) return out;
-  out.straws = s.straw_offsets.size() - 1;
-  out.nodes_per_straw = s.straw_offsets[1] - s.straw_offsets[0];
-  for (std::size_t i = 0; i < out.straws; ++i) {
-    if (s.straw_offsets[i + 1] - s.straw_offsets[i] != out.nodes_per_straw) out.nodes_per_straw = 0;
-  }
-  for (std::size_t i = 0; i < out.straws; ++i) {
-    const std::uint64_t first = s.straw_offsets[i], last = s.straw_offsets[i + 1];
-    if (out.nodes_per_straw == 0) {
-      out.connectivity.push_back(xdmf_polyline_cell);
-      out.connectivity.push_back(static_cast<std::int64_t>(last - first));
-    }
-    for (std::uint64_t j = first; j < last; ++j) out.connectivity.push_back(static_cast<std::int64_t>(j));
-  }
-  return out;
-}
-
 /// The snapshot's `straw_polylines` dataset (int64): (straws × nodes per straw), or the Mixed list.
 void write_straw_polylines(H5::Group& group, const StrawPolylines& p) {
   const hsize_t dims[2] = {p.straws, p.nodes_per_straw};
@@ -335,164 +302,7 @@ void write_straw_polylines(H5::Group& group, const StrawPolylines& p) {
   group.createDataSet("straw_polylines", H5::PredType::STD_I64LE, space, properties)
       .write(p.connectivity.data(), H5::PredType::NATIVE_INT64);
 }
-
-// The shortest text that reads back as the same double (XDMF Time values are compared to time_s).
-std::string exact(double x) {
-  char text[32];
-  const auto [end, error] = std::to_chars(text, text + sizeof text, x);
-  return error == std::errc() ? std::string(text, end) : std::to_string(x);
-}
-
-// Written in the temporary folder, fsynced and renamed over any older sidecar (a sidecar only
-// points into the archive; the archive itself is never replaced). Two temporal collections, one
-// grid per snapshot each: "grain" (the spheres as points with their radius) and "straw" (the
-// straws as polylines; a snapshot without straws has no straw grid). ParaView's XDMF reader
-// shows them as two blocks with one time step per snapshot.
-void write_xdmf(const fs::path& dir, const JobRecord& record, const fs::path& temporaries) {
-  const fs::path file = temporaries / (record.job_id + ".xmf");
-  {
-    std::ofstream out(file);
-    const std::string h5 = archive_path(".", record.job_id).filename().string();
-    auto base = [&](std::size_t k) { return h5 + ":/job/" + record.job_id + "/snapshots/" + std::to_string(k); };
-    auto floats = [](std::size_t rows, const char* columns) {
-      return "<DataItem Dimensions=\"" + std::to_string(rows) + columns +
-             "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">";
-    };
-    out << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\"><Domain>\n"
-        << "<Grid Name=\"grain\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
-      const auto& s = record.snapshots[k];
-      const std::size_t n = s.sphere_positions_m.size();
-      out << " <Grid Name=\"grain_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n"
-          << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
-          << "  <Geometry GeometryType=\"XYZ\">" << floats(n, " 3") << base(k) << "/sphere_positions</DataItem></Geometry>\n"
-          << "  <Attribute Name=\"radius\" Center=\"Node\">" << floats(n, " 1") << base(k)
-          << "/sphere_radii</DataItem></Attribute>\n </Grid>\n";
-    }
-    out << "</Grid>\n<Grid Name=\"straw\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
-      const auto& s = record.snapshots[k];
-      const StrawPolylines p = straw_polylines(s);
-      if (p.straws == 0) continue;
-      out << " <Grid Name=\"straw_" << k << "\"><Time Value=\"" << exact(s.time_s) << "\"/>\n";
-      if (p.nodes_per_straw > 0) {
-        out << "  <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << p.straws << "\" NodesPerElement=\""
-            << p.nodes_per_straw << "\"><DataItem Dimensions=\"" << p.straws << " " << p.nodes_per_straw;
-      } else {
-        out << "  <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << p.straws << "\"><DataItem Dimensions=\""
-            << p.connectivity.size();
-      }
-      out << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << base(k) << "/straw_polylines</DataItem></Topology>\n"
-          << "  <Geometry GeometryType=\"XYZ\">" << floats(s.straw_nodes_m.size(), " 3") << base(k)
-          << "/straw_nodes</DataItem></Geometry>\n </Grid>\n";
-    }
-    out << "</Grid>\n</Domain></Xdmf>\n";
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + file.string() + io_error_note(errno));
-  }
-  sync_file(file);
-  fs::rename(file, dir / (record.job_id + ".xmf"));
-}
-
 }  // namespace
-
-namespace detail {
-
-std::string io_error_note(int error) {
-  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
-  return {};
-}
-
-}  // namespace detail
-
-namespace {
-
-constexpr hsize_t seal_bytes = 512;  // the smallest user block HDF5 allows
-constexpr char seal_magic[] = "winnow-archive-seal ";
-
-/// CRC-32 and size of what follows the user block.
-std::pair<std::uint32_t, std::uint64_t> crc_after_seal(int fd, const fs::path& file) {
-  uLong crc = crc32(0L, Z_NULL, 0);
-  std::uint64_t size = 0;
-  std::vector<unsigned char> buffer(1 << 20);
-  off_t offset = static_cast<off_t>(seal_bytes);
-  for (;;) {
-    const ssize_t n = ::pread(fd, buffer.data(), buffer.size(), offset);
-    if (n < 0) throw std::runtime_error("cannot read " + file.string() + ": " + std::strerror(errno));
-    if (n == 0) break;
-    crc = crc32(crc, buffer.data(), static_cast<uInt>(n));
-    size += static_cast<std::uint64_t>(n);
-    offset += n;
-  }
-  return {static_cast<std::uint32_t>(crc), size};
-}
-
-}  // namespace
-
-namespace detail {
-
-void check_seal(const fs::path& file, bool required, const char* what) {
-  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    if (!required) return;  // HDF5 says why it cannot open it
-    throw std::runtime_error("cannot open " + file.string() + ": " + std::strerror(errno));
-  }
-  char head[seal_bytes + 1] = {};
-  const ssize_t n = ::pread(fd, head, seal_bytes, 0);
-  if (n < static_cast<ssize_t>(sizeof seal_magic - 1) || std::strncmp(head, seal_magic, sizeof seal_magic - 1) != 0) {
-    ::close(fd);
-    if (!required) return;
-    throw std::runtime_error(file.string() + " has no winnow seal: not a complete file of this program (" +
-                             std::to_string(std::max<ssize_t>(n, 0)) + " bytes at its start read)");
-  }
-  unsigned stored_crc = 0;
-  unsigned long long stored_size = 0;
-  const bool parsed = std::sscanf(head + sizeof seal_magic - 1, "crc32=%8x size=%llu", &stored_crc, &stored_size) == 2;
-  std::pair<std::uint32_t, std::uint64_t> found{};
-  try {
-    found = crc_after_seal(fd, file);
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  ::close(fd);
-  if (!parsed || found.first != stored_crc || found.second != stored_size) {
-    char detail[160];
-    std::snprintf(detail, sizeof detail, "sealed crc32=%08x size=%llu, found crc32=%08x size=%llu", stored_crc,
-                  stored_size, found.first, static_cast<unsigned long long>(found.second));
-    throw std::runtime_error(std::string(what) + " " + file.string() + " fails its seal: damaged or changed after it was written (" +
-                             detail + ")");
-  }
-}
-
-H5::H5File create_sealable_file(const fs::path& file) {
-  // The 1.8 file format (superblock v2, object headers v2): its metadata carries checksums, so
-  // a flipped byte in a header is an error at open, not a misread (h5py and HDF5 ≥ 1.8 read it).
-  H5::FileAccPropList access;
-  access.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V110);
-  H5::FileCreatPropList creation;
-  creation.setUserblock(seal_bytes);  // room for the seal
-  return H5::H5File(file.string(), H5F_ACC_TRUNC, creation, access);
-}
-
-}  // namespace detail
-
-void seal_archive(const fs::path& file) {
-  const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error("cannot open " + file.string() + " to seal it: " + std::strerror(errno));
-  try {
-    const auto [crc, size] = crc_after_seal(fd, file);
-    char head[seal_bytes] = {};
-    std::snprintf(head, sizeof head, "%scrc32=%08x size=%llu\n", seal_magic, crc, static_cast<unsigned long long>(size));
-    if (::pwrite(fd, head, seal_bytes, 0) != static_cast<ssize_t>(seal_bytes)) {
-      throw std::runtime_error("cannot seal " + file.string() + ": " + std::strerror(errno));
-    }
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  ::close(fd);
-}
 
 fs::path archive_path(const fs::path& dir, const std::string& job_id) { return dir / (job_id + ".h5"); }
 

@@ -155,7 +155,7 @@ for k in range(kmax + 1):
             O.bodies.append(pfacet(c[1], c[3], c[2], material='wall', mask=6))
 
 
-# ---- straw fill: winnow's fill_straws (experiment.cpp), layer by layer --------------------------
+# ---- straw fill: winnow's layered_fill (experiment/src/scene.cpp), layer by layer -----------
 def seg_dist2(p0, p1, q0, q1):
     d1 = [p1[i] - p0[i] for i in range(3)]
     d2 = [q1[i] - q0[i] for i in range(3)]
@@ -329,7 +329,7 @@ for s in range(int(round(sc.AGITATION / sc.SAMPLE))):
     check_straw_passage()
     agitation_trace.append((round(O.time - agitation_t0, 6), bed_height()))
 
-# release the kernels: winnow's grain_layer (experiment.cpp), at rest in the world
+# release the kernels: winnow's grain_layer (experiment/src/scene.cpp), at rest in the world
 release_time = O.time
 alive_nodes = [i for k, (ids, _) in enumerate(straws) if straw_alive[k] for i in ids]
 zs = [O.bodies[i].state.pos[2] for i in alive_nodes]

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The experiment's scene as both experiment.cpp (which builds it) and validation.cpp (which checks
-// that it fits and is stable) see it. Internal to winnow::experiment.
+// The experiment's scene as scene.cpp (which builds it), experiment.cpp (which runs it) and
+// validation.cpp (which checks that it fits and is stable) see it. Internal to winnow::experiment.
 
 #include "winnow/experiment/experiment.hpp"
 
