@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   submit_cmd->add_option("--crop-file", submit_args.crop_file, "publish this crop set file first");
   submit_cmd->add_option("-s,--set", submit_args.sets, "crop.<field>=<value> or settings.<field>=<value>");
   submit_cmd->add_option("--priority", submit_args.priority, "higher runs first")->each([&](const std::string&) { submit_args.priority_given = true; });
-  submit_cmd->add_option("--owner", submit_args.owner, "owner (default --identity, else $USER)");
+  submit_cmd->add_option("--owner", submit_args.owner, "owner (default --identity, else $USER, else the account name)");
   submit_cmd->add_flag("-w,--wait", submit_args.wait, "wait until the job ends; print the fit");
   submit_cmd->add_flag("--watch", submit_args.watch, "watch the live curve until the job ends");
   submit_cmd->add_flag("--json", submit_args.json, "with --wait: print the result as JSON");
