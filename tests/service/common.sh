@@ -48,10 +48,17 @@ stop_all() {
 }
 # A sanitizer's report in a server (or a client whose output went to a file) fails the test: a
 # server that reports a race under the tsan preset may go on serving, and its stderr is only in
-# $work/NAME.out. Run after the servers have stopped (their last reports are written at exit).
+# $work/NAME.out. Run after the servers have stopped (their last reports are written at exit);
+# ends every background process the test left.
 sanitizer_reports() {
-  local rc=$? found
+  local rc=$? found p
   stop_all
+  # Whatever else the test left in the background (a `client … eval &` of a test that failed
+  # early): its children first (a function run with & is a subshell), so no process outlives it.
+  for p in $(jobs -p); do
+    pkill -TERM -P "$p" 2>/dev/null || true
+    kill -TERM "$p" 2>/dev/null || true
+  done
   found=$(grep -rl -e 'WARNING: ThreadSanitizer' "$work" --include='*.out' --include='*.err' --include='*.txt' 2>/dev/null || true)
   if [[ -n $found ]]; then
     for f in $found; do echo "--- ThreadSanitizer report in $f" >&2; sed -n '/WARNING: ThreadSanitizer/,/^SUMMARY/p' "$f" | head -60 >&2; done

@@ -9,7 +9,9 @@
 # shutdown overwrote the cancel before, is job_ledger_test's: no timing from outside is that fine.)
 source "$(dirname "$0")/common.sh"
 echo '{"drain_timeout_s": 30.0, "share_work": false}' >"$work/config.json"
-long=(--file "$tiny" --set settings.duration_s=60)   # ~20 s of wall time on this machine
+# Runs until S reaches stop_fraction, about 3.4 s after release (8–15 s of wall time here): long
+# enough to be running and queued when the drain starts.
+long=(--file "$tiny" --set settings.duration_s=60)
 start_server s1 --workers 1 --config "$work/config.json"
 a=$(client --timeout 20 submit --id drain-running "${long[@]}")
 b=$(client submit --id drain-queued "${long[@]}")
