@@ -14,7 +14,9 @@ void Server::Impl::handle_request(const msg::JobRequest& request, const std::str
     }
     if (m_ledger.retains(id)) return true;  // finished here: its final status stands
     const auto row = journal_row(id);
-    const bool finished_here = archived(id);
+    // The archive is read (on the archive thread, behind any write there) only when the journal
+    // has no row: then a finished <id>.h5 is the one record that the job was done here.
+    const bool finished_here = !row && archived(id);
     if (row || finished_here) {
       m_log->debug("job {} already accepted: not run again", id);
       // Finished here before the retention we still keep: say so again on the claim topic while
