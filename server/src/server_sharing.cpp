@@ -45,7 +45,13 @@ void Server::Impl::take_claims() {
         return;
       }
       const auto holder = m_sharing.overruled(id, job->round);
-      if (!holder) return;
+      if (!holder) {
+        if (const auto rival = m_sharing.answer_rival_owner(id, job->round)) {
+          m_log->warn("job {}: server {} owns it too, in a later round; ours (round {}) keeps it: owner claim written again",
+                      id, shown(*rival), job->round);
+        }
+        return;
+      }
       const std::string why = "handed over to server " + shown(*holder) + " (it holds the job)";
       m_log->warn("job {}: {}", id, why);
       m_sharing.close_offer(id);

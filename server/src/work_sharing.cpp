@@ -213,6 +213,14 @@ std::optional<std::string> WorkSharing::overruled(const std::string& id, std::ui
   return holder->server_id;
 }
 
+std::optional<std::string> WorkSharing::answer_rival_owner(const std::string& id, std::uint32_t round) {
+  if (m_offers.contains(id)) return std::nullopt;  // our offered claim of round + 1 stands
+  const Claim* rival = m_claims.holder(id);
+  if (rival == nullptr || rival->state != ClaimState::owner || overruled(id, round)) return std::nullopt;
+  m_bus.write_claim(id, ClaimState::owner, round, load_milli());
+  return rival->server_id;
+}
+
 void WorkSharing::note_peer(const std::string& server_id, bool alive, const PeerLoad& load) {
   if (alive) {
     auto [peer, added] = m_peers.try_emplace(server_id);

@@ -81,6 +81,13 @@ class WorkSharing {
   /// The server that holds a job we own in `round`, when its claim beats ours: a done claim, or
   /// an owner with a lower (round, server id) — two owners, one keeps it (README "conflicts").
   [[nodiscard]] std::optional<std::string> overruled(const std::string& id, std::uint32_t round) const;
+  /// A job we own in `round` that another alive server claims to own too, and that we keep (it
+  /// loses by the rule of overruled): writes our owner claim again, so that it sees ours and
+  /// hands the job over. Needed when it took the job over because our claims lost liveliness
+  /// (a stall of more than msg::server_lease) while our participant lived: then DDS delivers
+  /// nothing of ours again when we resume, and the other server ran the job to its end beside
+  /// us (test stall with STALL_LEASE=default). Returns the rival's id when it wrote.
+  std::optional<std::string> answer_rival_owner(const std::string& id, std::uint32_t round);
   /// Another server came or spoke (alive, with its load) or went (its ServerInfo lost liveliness).
   void note_peer(const std::string& server_id, bool alive, const PeerLoad& load = {});
 

@@ -117,6 +117,15 @@ foreach(entry security_unauthenticated:185:security_unauthenticated security_for
     ENVIRONMENT "WINNOW_TEST_SECURITY=1;WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
 endforeach()
 
+# The stall test with Cyclone's default participant lease (10 s) instead of short_lease's 2 s: the
+# lease outlives the claims' liveliness (msg::server_lease, 3 s), so the stalled owner's claims
+# lapse while its participant stays, and nothing of its own comes again when it resumes.
+add_test(NAME service_stall_default_lease COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stall.sh)
+set_tests_properties(service_stall_default_lease PROPERTIES
+  LABELS "service"
+  TIMEOUT ${_timeout}
+  ENVIRONMENT "STALL_LEASE=default;WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOW_TEST_MEMORY_SCALE=${WINNOW_TEST_MEMORY_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=192;WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_stall_default_lease;WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+
 # The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
 set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT ${_soak_timeout})
 

@@ -4,7 +4,10 @@
 # past the lease, the other server takes its job over, then the owner resumes. Two owners: the
 # lower round keeps the job, the taker-over stops its run and journals handed_over; one archive.
 source "$(dirname "$0")/common.sh"
-short_lease
+# STALL_LEASE=default: Cyclone's participant lease (10 s) instead of 2 s, longer than the claims'
+# liveliness (3 s): the stalled owner's claims lapse, but its participant stays, so nothing is
+# delivered again when it resumes.
+[[ ${STALL_LEASE:-short} == default ]] || short_lease
 declare -A pid
 start_server s1 --workers 1; pid[s1]=$server_pid
 start_server s2 --workers 1; pid[s2]=$server_pid
@@ -24,10 +27,16 @@ kill -CONT "${pid[$owner]}"
 note "stalled $owner until $other took $id over, then resumed it"
 wait_log "$work/$other/winnowd.log" "job $id: handed over to server $owner" 1 20
 wait "$submitter" || fail "the waiting client did not get the result: $(cat "$work/submit.txt")"
+# Handed over while the owner still ran it (the two owners met), not only once the owner's done
+# claim came: the logs' stamps are one clock's, and "[YYYY-mm-dd HH:MM:SS.mmm]" sorts as text.
+stamp() { grep -m1 -e "$2" "$work/$1/winnowd.log" | cut -c2-24; }
+handed=$(stamp "$other" "job $id: handed over to server $owner") done_at=$(stamp "$owner" "job $id done in")
+[[ -n $done_at && $handed < $done_at ]] ||
+  fail "$other handed $id over at '$handed', not before $owner finished it at '$done_at': both ran it to the end"
 [[ $(archives "$id" s1 s2) == 1 ]] || fail "$(archives "$id" s1 s2) archives of $id"
 [[ -f $work/$owner/$id.h5 ]] || fail "$owner (the first owner) did not archive $id"
 state=$(sqlite3 "$work/$other/journal.sqlite" "select state from jobs where job_id='$id'")
 [[ $state == handed_over ]] || fail "$other's journal says '$state', expected handed_over"
 said=$(client --timeout 5 status "$id" --json | jq -r '.state + " " + .server_id')
 [[ $said == "done $owner" ]] || fail "status: $said"
-note "stall ok: $owner kept $id, $other handed it back"
+note "stall ok: $owner kept $id, $other handed it back at $handed ($owner done at $done_at)"
