@@ -375,6 +375,14 @@ std::shared_ptr<Job> JobLedger::find(const std::string& id) const {
   return it == m_jobs.end() ? nullptr : it->second;
 }
 
+std::vector<std::shared_ptr<Job>> JobLedger::held() const {
+  std::lock_guard lock(m_mutex);
+  std::vector<std::shared_ptr<Job>> jobs;
+  jobs.reserve(m_jobs.size());
+  for (const auto& [id, job] : m_jobs) jobs.push_back(job);
+  return jobs;
+}
+
 std::vector<std::string> JobLedger::expired(Clock::time_point limit) {
   std::vector<std::string> ids;
   std::lock_guard lock(m_mutex);

@@ -177,6 +177,8 @@ class JobLedger {
 
   // --- what it knows
   [[nodiscard]] std::shared_ptr<Job> find(const std::string& id) const;
+  /// Every job held here (queued, withheld or running).
+  [[nodiscard]] std::vector<std::shared_ptr<Job>> held() const;
   /// Jobs held here and not running: in the queue, or withheld for an offer.
   [[nodiscard]] std::size_t queued() const { return m_queue.size() + m_withheld.load(); }
   /// Jobs in the queue, that a free worker would start now.

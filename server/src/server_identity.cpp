@@ -49,7 +49,15 @@ void Server::Impl::handle_namesake(const ServerProcess& other) {
 void Server::Impl::take_peers() {
   m_bus.take_peers(
       [&](const std::string& id, bool alive, const PeerLoad& load) {
-        guarded(*m_log, "server info of " + shown(id), [&] { m_sharing.note_peer(id, alive, load); });
+        guarded(*m_log, "server info of " + shown(id), [&] {
+          if (!m_sharing.note_peer(id, alive, load) || !m_config.share_work) return;
+          // New, or back after its view of us lapsed (a stall of either side): our owner claims
+          // again, so that it does not take over or keep running a job we hold (README
+          // "Several servers on one domain", rule 6).
+          for (const auto& job : m_ledger.held()) {
+            if (job->round > 0) m_sharing.say_owner_again(job->id, job->round);
+          }
+        });
       },
       [&](const ServerProcess& other) {
         guarded(*m_log, "server info of " + shown(m_config.server_id), [&] { handle_namesake(other); });

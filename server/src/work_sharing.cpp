@@ -217,11 +217,16 @@ std::optional<std::string> WorkSharing::answer_rival_owner(const std::string& id
   if (m_offers.contains(id)) return std::nullopt;  // our offered claim of round + 1 stands
   const Claim* rival = m_claims.holder(id);
   if (rival == nullptr || rival->state != ClaimState::owner || overruled(id, round)) return std::nullopt;
-  m_bus.write_claim(id, ClaimState::owner, round, load_milli());
+  say_owner_again(id, round);
   return rival->server_id;
 }
 
-void WorkSharing::note_peer(const std::string& server_id, bool alive, const PeerLoad& load) {
+void WorkSharing::say_owner_again(const std::string& id, std::uint32_t round) {
+  if (m_offers.contains(id)) return;
+  m_bus.write_claim(id, ClaimState::owner, round, load_milli());
+}
+
+bool WorkSharing::note_peer(const std::string& server_id, bool alive, const PeerLoad& load) {
   if (alive) {
     auto [peer, added] = m_peers.try_emplace(server_id);
     if (added) m_log.info("sees server {}", shown(server_id));
@@ -233,9 +238,10 @@ void WorkSharing::note_peer(const std::string& server_id, bool alive, const Peer
         now - p.counted_at >= recount_after) {
       p = Peer{.load = load, .offered = 0, .counted_at = now};
     }
-  } else if (m_peers.erase(server_id) > 0) {
-    m_log.info("server {} is gone", shown(server_id));
+    return added;
   }
+  if (m_peers.erase(server_id) > 0) m_log.info("server {} is gone", shown(server_id));
+  return false;
 }
 
 bool WorkSharing::electing() const {

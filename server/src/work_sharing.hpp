@@ -88,8 +88,13 @@ class WorkSharing {
   /// nothing of ours again when we resume, and the other server ran the job to its end beside
   /// us (test stall with STALL_LEASE=default). Returns the rival's id when it wrote.
   std::optional<std::string> answer_rival_owner(const std::string& id, std::uint32_t round);
+  /// Writes our owner claim of a job we hold in `round` again (not while it is offered: that
+  /// claim of round + 1 stands). For a server that comes back (note_peer): while we were gone
+  /// to it our claims lapsed there, and a lapse is not undone by the liveliness coming back.
+  void say_owner_again(const std::string& id, std::uint32_t round);
   /// Another server came or spoke (alive, with its load) or went (its ServerInfo lost liveliness).
-  void note_peer(const std::string& server_id, bool alive, const PeerLoad& load = {});
+  /// Returns true when the server is new here, or back after it was gone.
+  bool note_peer(const std::string& server_id, bool alive, const PeerLoad& load = {});
 
   // --- work stealing (README "Several servers on one domain", offers)
   /// How many queued jobs this server may offer now: the free workers the other servers announced
