@@ -22,16 +22,6 @@ namespace winnow::archive {
 
 namespace fs = std::filesystem;
 
-
-namespace detail {
-
-std::string io_error_note(int error) {
-  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
-  return {};
-}
-
-}  // namespace detail
-
 namespace {
 
 constexpr hsize_t seal_bytes = 512;  // the smallest user block HDF5 allows
@@ -57,6 +47,11 @@ std::pair<std::uint32_t, std::uint64_t> crc_after_seal(int fd, const fs::path& f
 }  // namespace
 
 namespace detail {
+
+std::string io_error_note(int error) {
+  if (error == ENOSPC || error == EIO || error == EDQUOT || error == EROFS) return std::string(" (") + std::strerror(error) + ")";
+  return {};
+}
 
 void check_seal(const fs::path& file, bool required, const char* what) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);

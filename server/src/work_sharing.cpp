@@ -214,16 +214,16 @@ std::optional<std::string> WorkSharing::overruled(const std::string& id, std::ui
 }
 
 std::optional<std::string> WorkSharing::answer_rival_owner(const std::string& id, std::uint32_t round) {
-  if (m_offers.contains(id)) return std::nullopt;  // our offered claim of round + 1 stands
   const Claim* rival = m_claims.holder(id);
   if (rival == nullptr || rival->state != ClaimState::owner || overruled(id, round)) return std::nullopt;
-  say_owner_again(id, round);
+  if (!say_owner_again(id, round)) return std::nullopt;
   return rival->server_id;
 }
 
-void WorkSharing::say_owner_again(const std::string& id, std::uint32_t round) {
-  if (m_offers.contains(id)) return;
+bool WorkSharing::say_owner_again(const std::string& id, std::uint32_t round) {
+  if (m_offers.contains(id)) return false;  // our offered claim of round + 1 stands
   m_bus.write_claim(id, ClaimState::owner, round, load_milli());
+  return true;
 }
 
 bool WorkSharing::note_peer(const std::string& server_id, bool alive, const PeerLoad& load) {

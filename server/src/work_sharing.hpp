@@ -91,7 +91,8 @@ class WorkSharing {
   /// Writes our owner claim of a job we hold in `round` again (not while it is offered: that
   /// claim of round + 1 stands). For a server that comes back (note_peer): while we were gone
   /// to it our claims lapsed there, and a lapse is not undone by the liveliness coming back.
-  void say_owner_again(const std::string& id, std::uint32_t round);
+  /// Returns whether it wrote.
+  bool say_owner_again(const std::string& id, std::uint32_t round);
   /// Another server came or spoke (alive, with its load) or went (its ServerInfo lost liveliness).
   /// Returns true when the server is new here, or back after it was gone.
   bool note_peer(const std::string& server_id, bool alive, const PeerLoad& load = {});

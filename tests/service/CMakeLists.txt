@@ -89,16 +89,25 @@ set(_service_tests
   work_stealing:190
   drain_handoff:191
 )
+# winnow_service_test(NAME DOMAIN SCRIPT [VAR=VALUE...]): ctest service_NAME runs
+# test_SCRIPT.sh on its own domain id and work folder, with the binaries, the scales and the
+# loopback configuration in its environment, and the extra variables given.
+function(winnow_service_test name domain script)
+  add_test(NAME service_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${script}.sh)
+  set(env ${ARGN}
+    "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE}" "WINNOW_TEST_MEMORY_SCALE=${WINNOW_TEST_MEMORY_SCALE}"
+    "WINNOWD=$<TARGET_FILE:winnowd>" "WINNOW=$<TARGET_FILE:winnow_cli>" "WINNOW_RUN=$<TARGET_FILE:winnow-run>"
+    "PROBE=$<TARGET_FILE:service_probe>" "FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>"
+    "WINNOW_TEST_DOMAIN=${domain}" "WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name}"
+    "WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+  set_tests_properties(service_${name} PROPERTIES LABELS "service" TIMEOUT ${_timeout} ENVIRONMENT "${env}")
+endfunction()
+
 foreach(entry ${_service_tests})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
   list(GET parts 1 domain)
-  add_test(NAME service_${name}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh)
-  set_tests_properties(service_${name} PROPERTIES
-    LABELS "service"
-    TIMEOUT ${_timeout}
-    ENVIRONMENT "WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOW_TEST_MEMORY_SCALE=${WINNOW_TEST_MEMORY_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;WINNOW_RUN=$<TARGET_FILE:winnow-run>;PROBE=$<TARGET_FILE:service_probe>;FAULT_SHIM=$<TARGET_FILE:winnow_fault_shim>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+  winnow_service_test(${name} ${domain} ${name})
 endforeach()
 
 # DDS Security (README "Security"): the same scripts' helpers with WINNOW_TEST_SECURITY=1, which
@@ -110,21 +119,13 @@ foreach(entry security_unauthenticated:185:security_unauthenticated security_for
   list(GET parts 0 name)
   list(GET parts 1 domain)
   list(GET parts 2 script)
-  add_test(NAME service_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${script}.sh)
-  set_tests_properties(service_${name} PROPERTIES
-    LABELS "service"
-    TIMEOUT ${_timeout}
-    ENVIRONMENT "WINNOW_TEST_SECURITY=1;WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=${domain};WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_${name};WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+  winnow_service_test(${name} ${domain} ${script} WINNOW_TEST_SECURITY=1)
 endforeach()
 
 # The stall test with Cyclone's default participant lease (10 s) instead of short_lease's 2 s: the
 # lease outlives the claims' liveliness (msg::server_lease, 3 s), so the stalled owner's claims
 # lapse while its participant stays, and nothing of its own comes again when it resumes.
-add_test(NAME service_stall_default_lease COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stall.sh)
-set_tests_properties(service_stall_default_lease PROPERTIES
-  LABELS "service"
-  TIMEOUT ${_timeout}
-  ENVIRONMENT "STALL_LEASE=default;WINNOW_TEST_TIME_SCALE=${WINNOW_TEST_TIME_SCALE};WINNOW_TEST_MEMORY_SCALE=${WINNOW_TEST_MEMORY_SCALE};WINNOWD=$<TARGET_FILE:winnowd>;WINNOW=$<TARGET_FILE:winnow_cli>;PROBE=$<TARGET_FILE:service_probe>;WINNOW_TEST_DOMAIN=192;WINNOW_TEST_DIR=${CMAKE_CURRENT_BINARY_DIR}/work_stall_default_lease;WINNOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+winnow_service_test(stall_default_lease 192 stall STALL_LEASE=default)
 
 # The soak tests' nightly mode (WINNOW_SOAK_KILLS=100, README "Soak test") runs for minutes.
 set_tests_properties(service_soak service_soak_two PROPERTIES TIMEOUT ${_soak_timeout})
