@@ -9,6 +9,12 @@ work=$WINNOW_TEST_DIR
 rm -rf "$work"
 mkdir -p "$work"
 tiny=$WINNOW_SOURCE_DIR/examples/jobs/tiny.json
+# A job that runs for a minute or more of wall time, for tests that need one running or queued
+# while they look (cancel, drain, kill): the tiny job with 60 s of agitation before the grain is
+# released (2.4e6 steps). Not a long duration_s: the run ends once stop_fraction of the grain has
+# passed, about 3.4 s after the release (some 6 s of wall time) however long duration_s is, and a
+# test that queried a few times more on a slow machine found its "long" job done (CI, stop 20).
+long_job=(--file "$tiny" --set settings.agitation_s=60)
 servers=()
 plain_uri=$CYCLONEDDS_URI   # the loopback configuration, without DDS Security
 

@@ -3,9 +3,8 @@
 # Cancel of a queued and of a running job; the running one stops within a second.
 source "$(dirname "$0")/common.sh"
 start_server s1 --workers 1
-long=(--file "$tiny" --set settings.duration_s=20)
-a=$(client --timeout 20 submit "${long[@]}")
-b=$(client submit "${long[@]}")
+a=$(client --timeout 20 submit "${long_job[@]}")
+b=$(client submit "${long_job[@]}")
 wait_state "$a" running 30
 state=$(client status "$b" --json | jq -r .state)
 [[ $state == queued ]] || fail "second job should be queued, is $state"

@@ -6,10 +6,9 @@
 # --owner and --since, and the exit codes.
 source "$(dirname "$0")/common.sh"
 start_server s1 --workers 1
-long=(--file "$tiny" --set settings.duration_s=30)
 # Global options after the subcommand.
-a=$("$WINNOW" submit "${long[@]}" --owner ann --domain "$domain" --timeout 20 2>/dev/null) || fail "submit with --domain after it"
-b=$(client submit "${long[@]}" --owner bob 2>/dev/null) || fail "submit b"
+a=$("$WINNOW" submit "${long_job[@]}" --owner ann --domain "$domain" --timeout 20 2>/dev/null) || fail "submit with --domain after it"
+b=$(client submit "${long_job[@]}" --owner bob 2>/dev/null) || fail "submit b"
 wait_state "$a" running 30
 # Filters: one running, one queued.
 [[ $(client status --state running --json | jq -r .job_id) == "$a" ]] || fail "status --state running"

@@ -9,12 +9,12 @@
 # shutdown overwrote the cancel before, is job_ledger_test's: no timing from outside is that fine.)
 source "$(dirname "$0")/common.sh"
 echo '{"drain_timeout_s": 30.0, "share_work": false}' >"$work/config.json"
-# Runs until S reaches stop_fraction, about 3.4 s after release (8–15 s of wall time here): long
-# enough to be running and queued when the drain starts.
-long=(--file "$tiny" --set settings.duration_s=60)
+# (2) runs its job to the end after the restart: 10 s of agitation before the release (4e5 steps,
+# some 20 s of wall time here), long enough to be running through both SIGTERMs.
+ten_s=(--file "$tiny" --set settings.agitation_s=10)
 start_server s1 --workers 1 --config "$work/config.json"
-a=$(client --timeout 20 submit --id drain-running "${long[@]}")
-b=$(client submit --id drain-queued "${long[@]}")
+a=$(client --timeout 20 submit --id drain-running "${long_job[@]}")
+b=$(client submit --id drain-queued "${long_job[@]}")
 wait_state "$a" running 30
 [[ $(client status "$b" --json | jq -r .state) == queued ]] || fail "$b should be queued"
 kill -TERM "$server_pid"
@@ -36,7 +36,7 @@ sleep 2
 [[ $(grep -c "running job $b (" "$work/s1/winnowd.log" || true) == 0 ]] || fail "the restart ran the cancelled $b"
 note "cancel during the drain: both cancelled, exit 0, not run again"
 # (2) a second SIGTERM
-c=$(client submit --id drain-twice "${long[@]}")
+c=$(client submit --id drain-twice "${ten_s[@]}")
 wait_state "$c" running 30
 kill -TERM "$server_pid"
 wait_log "$work/s1/winnowd.log" "draining" 2 10

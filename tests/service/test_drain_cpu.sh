@@ -12,7 +12,7 @@
 source "$(dirname "$0")/common.sh"
 echo '{"drain_timeout_s": 30.0}' >"$work/config.json"
 start_server s1 --workers 1 --config "$work/config.json"
-id=$(client --timeout 20 submit --file "$tiny" --set settings.duration_s=60)   # ~20 s of wall time
+id=$(client --timeout 20 submit "${long_job[@]}")
 wait_state "$id" running 30
 kill -TERM "$server_pid"
 wait_log "$work/s1/winnowd.log" "draining" 1 10

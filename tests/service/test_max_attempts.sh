@@ -9,7 +9,7 @@ max_attempts=$("$WINNOWD" --print-default-config | jq -r .max_attempts)
 [[ $max_attempts =~ ^[0-9]+$ ]] || fail "the default configuration has no max_attempts"
 id=max-attempts-1
 start_server s1 --workers 1
-client --timeout 20 submit --id "$id" --file "$tiny" --set settings.duration_s=60 >/dev/null || fail "submit"
+client --timeout 20 submit --id "$id" "${long_job[@]}" >/dev/null || fail "submit"
 # wait_run K: until the job runs its K-th attempt (status running, attempt K)
 wait_run() {
   local start=$SECONDS st

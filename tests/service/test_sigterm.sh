@@ -5,7 +5,7 @@
 source "$(dirname "$0")/common.sh"
 echo '{"drain_timeout_s": 1.0}' >"$work/config.json"
 start_server s1 --workers 1 --config "$work/config.json"
-id=$(client --timeout 20 submit --file "$tiny" --set settings.duration_s=20)
+id=$(client --timeout 20 submit "${long_job[@]}")
 wait_state "$id" running 30
 t0=$SECONDS
 kill -TERM "$server_pid"
