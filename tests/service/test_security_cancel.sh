@@ -8,8 +8,9 @@
 source "$(dirname "$0")/common.sh"
 start_server s1 --workers 1
 wait_log "$work/s1/winnowd.log" "] active" 1 20
-# About 4 s of wall time alone (1.1 s simulated); minutes on a loaded host, hence the long waits.
-client --timeout 20 submit --file "$tiny" --id alice-1 --set settings.duration_s=1 >/dev/null 2>"$work/submit.err" ||
+# About 12 s of wall time alone (4 s of agitation before the release, then 1 s), long enough for
+# bob's cancel to arrive while it runs; minutes on a loaded host, hence the long waits.
+client --timeout 20 submit --file "$tiny" --id alice-1 --set settings.agitation_s=4 --set settings.duration_s=1 >/dev/null 2>"$work/submit.err" ||
   fail "submit: $(cat "$work/submit.err")"
 wait_state alice-1 running 60
 # bob's cancel: the server hears it (logged) but does not act; his client waits for a final state
@@ -34,7 +35,7 @@ if [[ $secure == 1 ]]; then
   ((ignored < ended)) || fail "bob's cancel reached s1 only after the job had ended (line $ignored, the end at line $ended): too late to test"
 fi
 # The owner's own cancel still works (the test's control).
-client --timeout 20 submit --file "$tiny" --id alice-2 --set settings.duration_s=3 >/dev/null 2>>"$work/submit.err"
+client --timeout 20 submit "${long_job[@]}" --id alice-2 >/dev/null 2>>"$work/submit.err"
 wait_state alice-2 running 60
 client --timeout 20 cancel alice-2 >"$work/alice.out" || fail "alice's cancel of her own job: $(cat "$work/alice.out")"
 wait_state alice-2 cancelled 10
