@@ -229,7 +229,7 @@ void separate(std::uint8_t& active, History&... history) {
 
 // ---------------------------------------------------------------- forces
 
-void compute_forces(SimulationState& s, double t_force, double history_dt) {
+void compute_forces_team(SimulationState& s, double t_force, double history_dt) {
   const Vec3 g = s.g_effective(t_force);
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
@@ -270,315 +270,318 @@ void compute_forces(SimulationState& s, double t_force, double history_dt) {
   const std::uint32_t* const q_rev_start = pl.ss_rev_start.data();
   const std::uint32_t* const q_rev = pl.ss_rev.data();
 
-#pragma omp parallel num_threads(s.threads)
-  {
-    ObstacleContacts oc;  // per thread, reused for every body
-    std::vector<StrawContact> row;  // per thread: one sphere's sphere–segment contacts
-    // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
+  ObstacleContacts oc;  // per thread, reused for every body
+  std::vector<StrawContact> row;  // per thread: one sphere's sphere–segment contacts
+  // 1. sphere–sphere pairs, by rows (static schedule: each pair always computed alike).
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const std::uint32_t p_end = q_start[i + 1];
+    if (q_start[i] == p_end) continue;
+    const Vec3 xi = q_x[i];
+    const Vec3 vi = q_v[i];
+    const Vec3 wi = q_w[i];
+    const double ri = q_radius[i];
+    const double mi = q_mass[i];
+    const auto mat_i = q_material[i];
+    for (std::uint32_t p = q_start[i]; p < p_end; ++p) {
+      const std::uint32_t j = q_j[p];
+      SpherePair c;
+      if (!sphere_pair(period.minimum_image(xi - q_x[j]), ri, q_radius[j], mi, q_mass[j], c)) {
+        if (roll) {
+          separate(q_active[p], q_shear[p], q_rolling[p]);
+        } else {
+          separate(q_active[p], q_shear[p]);
+        }
+        continue;
+      }
+      q_active[p] = 1;
+      const Vec3 vrel = vi - q_v[j] - (c.ai * wi + c.aj * q_w[j]).cross(c.geo.normal);
+      const PairCoefficients& pc = lw.pair(mat_i, q_material[j]);
+      const Vec3 arel = q_inv_mass[i] * q_f[i] - q_inv_mass[j] * q_f[j];
+      const ContactForce cf = contact_force(lw, pc, c.geo, vrel, arel, c.m_eff, c.r_eff, q_shear[p], history_dt);
+      // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
+      SpherePairForce& out = q_force[p];
+      out.force = cf.force;
+      out.torque_i = -c.ai * c.geo.normal.cross(cf.force);
+      out.lever_ratio = c.lever_ratio;
+      if (roll && pc.rolling_friction > 0.0) {
+        rolling_torque(pc, cf, c.geo.normal, wi - q_w[j], c.r_eff, q_rolling[p], history_dt);
+        out.torque_i += q_rolling[p];
+      }
+    }
+  }
+
+  if (ns > 0) {
+    // 2. sphere–segment pairs, by sphere rows: the row's contacts first, so that one that has
+    //    crossed a joint takes its history along (hand_over_sphere_row), then their forces.
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      const std::uint32_t p_end = q_start[i + 1];
-      if (q_start[i] == p_end) continue;
-      const Vec3 xi = q_x[i];
-      const Vec3 vi = q_v[i];
-      const Vec3 wi = q_w[i];
-      const double ri = q_radius[i];
-      const double mi = q_mass[i];
-      const auto mat_i = q_material[i];
-      for (std::uint32_t p = q_start[i]; p < p_end; ++p) {
-        const std::uint32_t j = q_j[p];
-        SpherePair c;
-        if (!sphere_pair(period.minimum_image(xi - q_x[j]), ri, q_radius[j], mi, q_mass[j], c)) {
-          if (roll) {
-            separate(q_active[p], q_shear[p], q_rolling[p]);
-          } else {
-            separate(q_active[p], q_shear[p]);
-          }
-          continue;
-        }
-        q_active[p] = 1;
-        const Vec3 vrel = vi - q_v[j] - (c.ai * wi + c.aj * q_w[j]).cross(c.geo.normal);
-        const PairCoefficients& pc = lw.pair(mat_i, q_material[j]);
-        const Vec3 arel = q_inv_mass[i] * q_f[i] - q_inv_mass[j] * q_f[j];
-        const ContactForce cf = contact_force(lw, pc, c.geo, vrel, arel, c.m_eff, c.r_eff, q_shear[p], history_dt);
-        // Torques: the force acts at x_i − a_i n on i and (reaction) at x_j + a_j n on j.
-        SpherePairForce& out = q_force[p];
-        out.force = cf.force;
-        out.torque_i = -c.ai * c.geo.normal.cross(cf.force);
-        out.lever_ratio = c.lever_ratio;
-        if (roll && pc.rolling_friction > 0.0) {
-          rolling_torque(pc, cf, c.geo.normal, wi - q_w[j], c.r_eff, q_rolling[p], history_dt);
-          out.torque_i += q_rolling[p];
-        }
-      }
-    }
-
-    if (ns > 0) {
-      // 2. sphere–segment pairs, by sphere rows: the row's contacts first, so that one that has
-      //    crossed a joint takes its history along (hand_over_sphere_row), then their forces.
-#pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        const std::uint32_t row_begin = pl.sg_start[i], row_end = pl.sg_start[i + 1];
-        row.resize(row_end - row_begin);
-        for (std::uint32_t p = row_begin; p < row_end; ++p) sphere_segment_pair(s, i, pl.sg_seg[p], row[p - row_begin]);
-        hand_over_sphere_row(pl, st, row_begin, row_end, row.data(), roll);
-        for (std::uint32_t p = row_begin; p < row_end; ++p) {
-          const std::uint32_t seg = pl.sg_seg[p];
-          const SphereSegmentPair& c = row[p - row_begin];
-          if (c.hold != JointHold::here) {
-            if (roll) {
-              separate(pl.sg_active[p], pl.sg_shear[p], pl.sg_rolling[p]);
-            } else {
-              separate(pl.sg_active[p], pl.sg_shear[p]);
-            }
-            continue;
-          }
-          pl.sg_active[p] = 1;
-          const std::uint32_t a = st.seg_node[seg];
-          const double t = c.geo.t_b;
-          const Vec3 lever = c.geo.point - sp.x[i];
-          // The segment's lever to the contact point: the normal (from the segment towards the
-          // kernel) passes through its axis, the point lies R − δ/2 out along it (straw.hpp).
-          const Vec3 r_seg = (st.segment_radius_m(seg) - 0.5 * c.geo.overlap) * c.geo.normal;
-          const Vec3 w_seg = st.segment_angular_velocity(seg, st.x[a + 1] - st.x[a]);
-          const Vec3 v_sphere = sp.v[i] + sp.w[i].cross(lever);
-          const Vec3 v_seg = (1.0 - t) * st.v[a] + t * st.v[a + 1] + w_seg.cross(r_seg);
-          const PairCoefficients& pc = lw.pair(sp.material[i], Material::straw);
-          const Vec3 a_seg = (1.0 - t) * node_acceleration(a) + t * node_acceleration(a + 1);
-          const ContactForce cf = contact_force(lw, pc, c.geo, v_sphere - v_seg, q_inv_mass[i] * q_f[i] - a_seg, c.m_eff,
-                                                c.r_eff, pl.sg_shear[p], history_dt);
-          Vec3 torque = lever.cross(cf.force);
-          Vec3 segment_moment = cf.force.cross(r_seg);  // r × (−F)
-          if (roll && pc.rolling_friction > 0.0) {
-            // Rolling relative to the segment, whose angular velocity is its chord's across its
-            // axis and its spin about it; the reaction −M_r turns the segment (straw.hpp).
-            rolling_torque(pc, cf, c.geo.normal, sp.w[i] - w_seg, c.r_eff, pl.sg_rolling[p], history_dt);
-            torque += pl.sg_rolling[p];
-            segment_moment -= pl.sg_rolling[p];
-          }
-          pl.sg_force[p] = {cf.force, torque, segment_moment, t};
-        }
-      }
-
-      // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
-      //    lie anywhere in the list) the hand-over at joints, then the forces.
-      const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
-#pragma omp for schedule(static, segment_pair_chunk)
-      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
-        const auto p = static_cast<std::size_t>(pp);
-        segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
-      }
-#pragma omp for schedule(static, segment_pair_chunk)
-      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
-#pragma omp for schedule(static, segment_pair_chunk) nowait
-      for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
-        const auto p = static_cast<std::size_t>(pp);
-        const std::uint32_t sa = pl.gg_a[p], sb = pl.gg_b[p];
-        const SegmentPair& c = pl.gg_contact[p];
+      const std::uint32_t row_begin = pl.sg_start[i], row_end = pl.sg_start[i + 1];
+      row.resize(row_end - row_begin);
+      for (std::uint32_t p = row_begin; p < row_end; ++p) sphere_segment_pair(s, i, pl.sg_seg[p], row[p - row_begin]);
+      hand_over_sphere_row(pl, st, row_begin, row_end, row.data(), roll);
+      for (std::uint32_t p = row_begin; p < row_end; ++p) {
+        const std::uint32_t seg = pl.sg_seg[p];
+        const SphereSegmentPair& c = row[p - row_begin];
         if (c.hold != JointHold::here) {
-          separate(pl.gg_active[p], pl.gg_shear[p]);
+          if (roll) {
+            separate(pl.sg_active[p], pl.sg_shear[p], pl.sg_rolling[p]);
+          } else {
+            separate(pl.sg_active[p], pl.sg_shear[p]);
+          }
           continue;
         }
-        pl.gg_active[p] = 1;
-        const std::uint32_t a = st.seg_node[sa], b = st.seg_node[sb];
-        const double ta = c.geo.t_a, tb = c.geo.t_b;
-        // Levers from each axis to the contact point, along the normal (from b towards a).
-        const Vec3 r_a = -(st.segment_radius_m(sa) - 0.5 * c.geo.overlap) * c.geo.normal;
-        const Vec3 r_b = (st.segment_radius_m(sb) - 0.5 * c.geo.overlap) * c.geo.normal;
-        const Vec3 va = (1.0 - ta) * st.v[a] + ta * st.v[a + 1] +
-                        st.segment_angular_velocity(sa, st.x[a + 1] - st.x[a]).cross(r_a);
-        const Vec3 vb = (1.0 - tb) * st.v[b] + tb * st.v[b + 1] +
-                        st.segment_angular_velocity(sb, st.x[b + 1] - st.x[b]).cross(r_b);
-        const PairCoefficients& pc = lw.pair(Material::straw, Material::straw);
-        const Vec3 arel = (1.0 - ta) * node_acceleration(a) + ta * node_acceleration(a + 1) -
-                          (1.0 - tb) * node_acceleration(b) - tb * node_acceleration(b + 1);
-        const ContactForce cf = contact_force(lw, pc, c.geo, va - vb, arel, c.m_eff, c.r_eff, pl.gg_shear[p], history_dt);
-        pl.gg_force[p] = {cf.force, r_a.cross(cf.force), cf.force.cross(r_b), ta, tb};
+        pl.sg_active[p] = 1;
+        const std::uint32_t a = st.seg_node[seg];
+        const double t = c.geo.t_b;
+        const Vec3 lever = c.geo.point - sp.x[i];
+        // The segment's lever to the contact point: the normal (from the segment towards the
+        // kernel) passes through its axis, the point lies R − δ/2 out along it (straw.hpp).
+        const Vec3 r_seg = (st.segment_radius_m(seg) - 0.5 * c.geo.overlap) * c.geo.normal;
+        const Vec3 w_seg = st.segment_angular_velocity(seg, st.x[a + 1] - st.x[a]);
+        const Vec3 v_sphere = sp.v[i] + sp.w[i].cross(lever);
+        const Vec3 v_seg = (1.0 - t) * st.v[a] + t * st.v[a + 1] + w_seg.cross(r_seg);
+        const PairCoefficients& pc = lw.pair(sp.material[i], Material::straw);
+        const Vec3 a_seg = (1.0 - t) * node_acceleration(a) + t * node_acceleration(a + 1);
+        const ContactForce cf = contact_force(lw, pc, c.geo, v_sphere - v_seg, q_inv_mass[i] * q_f[i] - a_seg, c.m_eff,
+                                              c.r_eff, pl.sg_shear[p], history_dt);
+        Vec3 torque = lever.cross(cf.force);
+        Vec3 segment_moment = cf.force.cross(r_seg);  // r × (−F)
+        if (roll && pc.rolling_friction > 0.0) {
+          // Rolling relative to the segment, whose angular velocity is its chord's across its
+          // axis and its spin about it; the reaction −M_r turns the segment (straw.hpp).
+          rolling_torque(pc, cf, c.geo.normal, sp.w[i] - w_seg, c.r_eff, pl.sg_rolling[p], history_dt);
+          torque += pl.sg_rolling[p];
+          segment_moment -= pl.sg_rolling[p];
+        }
+        pl.sg_force[p] = {cf.force, torque, segment_moment, t};
       }
     }
 
-    // Stages 1–3 fill disjoint buffers (nowait); the gathers below read all of them.
+    // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
+    //    lie anywhere in the list) the hand-over at joints, then the forces.
+    const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
+#pragma omp for schedule(static, segment_pair_chunk)
+    for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
+      const auto p = static_cast<std::size_t>(pp);
+      segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
+    }
+#pragma omp for schedule(static, segment_pair_chunk)
+    for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
+#pragma omp for schedule(static, segment_pair_chunk) nowait
+    for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
+      const auto p = static_cast<std::size_t>(pp);
+      const std::uint32_t sa = pl.gg_a[p], sb = pl.gg_b[p];
+      const SegmentPair& c = pl.gg_contact[p];
+      if (c.hold != JointHold::here) {
+        separate(pl.gg_active[p], pl.gg_shear[p]);
+        continue;
+      }
+      pl.gg_active[p] = 1;
+      const std::uint32_t a = st.seg_node[sa], b = st.seg_node[sb];
+      const double ta = c.geo.t_a, tb = c.geo.t_b;
+      // Levers from each axis to the contact point, along the normal (from b towards a).
+      const Vec3 r_a = -(st.segment_radius_m(sa) - 0.5 * c.geo.overlap) * c.geo.normal;
+      const Vec3 r_b = (st.segment_radius_m(sb) - 0.5 * c.geo.overlap) * c.geo.normal;
+      const Vec3 va = (1.0 - ta) * st.v[a] + ta * st.v[a + 1] +
+                      st.segment_angular_velocity(sa, st.x[a + 1] - st.x[a]).cross(r_a);
+      const Vec3 vb = (1.0 - tb) * st.v[b] + tb * st.v[b + 1] +
+                      st.segment_angular_velocity(sb, st.x[b + 1] - st.x[b]).cross(r_b);
+      const PairCoefficients& pc = lw.pair(Material::straw, Material::straw);
+      const Vec3 arel = (1.0 - ta) * node_acceleration(a) + ta * node_acceleration(a + 1) -
+                        (1.0 - tb) * node_acceleration(b) - tb * node_acceleration(b + 1);
+      const ContactForce cf = contact_force(lw, pc, c.geo, va - vb, arel, c.m_eff, c.r_eff, pl.gg_shear[p], history_dt);
+      pl.gg_force[p] = {cf.force, r_a.cross(cf.force), cf.force.cross(r_b), ta, tb};
+    }
+  }
+
+  // Stages 1–3 fill disjoint buffers (nowait); the gathers below read all of them.
 #pragma omp barrier
-    // 4. spheres: body forces, walls and bars, and the gather of their pairs in list order.
-    //    (nowait: stages 5–6 touch only straw data.)
+  // 4. spheres: body forces, walls and bars, and the gather of their pairs in list order.
+  //    (nowait: stages 5–6 touch only straw data.)
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      const double mi = sp.mass_kg[i];
-      const Vec3 body = mi * g + sp.external[i] - (drag * mi) * sp.v[i];
-      Vec3 f = local ? Vec3(Vec3::Zero()) : body;  // with local damping: the contacts alone first
-      Vec3 tq = Vec3::Zero();
-      const int noc = sphere_obstacles(s.box, sp.x[i], sp.radius_m[i], oc);
+  for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const double mi = sp.mass_kg[i];
+    const Vec3 body = mi * g + sp.external[i] - (drag * mi) * sp.v[i];
+    Vec3 f = local ? Vec3(Vec3::Zero()) : body;  // with local damping: the contacts alone first
+    Vec3 tq = Vec3::Zero();
+    const int noc = sphere_obstacles(s.box, sp.x[i], sp.radius_m[i], oc);
+    unsigned used = 0;
+    SphereSlots& slots = sp.slots[i];
+    for (int c = 0; c < noc; ++c) {
+      const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
+      bool fresh = false;
+      const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
+      Vec3 scratch_shear = Vec3::Zero();
+      Vec3 scratch_rolling = Vec3::Zero();
+      Vec3& shear = k >= 0 ? slots[static_cast<std::size_t>(k)].shear : scratch_shear;
+      const Vec3 lever = geo.point - sp.x[i];
+      const Vec3 vrel = sp.v[i] + sp.w[i].cross(lever);
+      const PairCoefficients& pc = lw.pair(sp.material[i], Material::steel);
+      const ContactForce cf = contact_force(lw, pc, geo, vrel, q_inv_mass[i] * q_f[i], mi, sp.radius_m[i], shear, history_dt);
+      f += cf.force;
+      tq += lever.cross(cf.force);
+      if (roll && pc.rolling_friction > 0.0) {
+        Vec3& m_r = k >= 0 ? sp.slot_rolling[i][static_cast<std::size_t>(k)] : scratch_rolling;
+        if (fresh) m_r.setZero();
+        rolling_torque(pc, cf, geo.normal, sp.w[i], sp.radius_m[i], m_r, history_dt);
+        tq += m_r;
+      }
+    }
+    release_unused_slots(slots, used);
+    for (std::uint32_t p = q_start[i]; p < q_start[i + 1]; ++p) {
+      if (q_active[p]) {
+        f += q_force[p].force;
+        tq += q_force[p].torque_i;
+      }
+    }
+    for (std::uint32_t k = q_rev_start[i]; k < q_rev_start[i + 1]; ++k) {
+      const std::uint32_t p = q_rev[k];
+      if (q_active[p]) {
+        const SpherePairForce& pf = q_force[p];
+        f -= pf.force;
+        if (roll) {
+          tq += pf.lever_ratio * (pf.torque_i - q_rolling[p]) - q_rolling[p];
+        } else {
+          tq += pf.lever_ratio * pf.torque_i;
+        }
+      }
+    }
+    if (ns > 0) {
+      for (std::uint32_t p = pl.sg_start[i]; p < pl.sg_start[i + 1]; ++p) {
+        if (pl.sg_active[p]) {
+          f += pl.sg_force[p].force;
+          tq += pl.sg_force[p].torque;
+        }
+      }
+    }
+    if (local) {
+      const Vec3 rest_force = -((mi * inv_dt) * sp.v[i] + body + f);
+      const Vec3 rest_torque = -((inv_dt / sp.inv_inertia[i]) * sp.w[i] + tq);
+      f = body + local_damping(f, rest_force, lambda);
+      tq = local_damping(tq, rest_torque, lambda);
+    }
+    sp.force[i] = f;
+    sp.torque[i] = tq;
+  }
+
+  if (ns > 0) {
+    // 5. a segment: walls and bars, and the gather of its pairs, as forces on the two nodes
+    //    and a moment about the axis point, which becomes spin torque and node couple.
+    auto segment_forces = [&](std::uint32_t seg) {
+      const std::uint32_t a = st.seg_node[seg];
+      Vec3 fa = Vec3::Zero();
+      Vec3 fb = Vec3::Zero();
+      Vec3 moment = Vec3::Zero();
+      const Vec3 d = st.x[a + 1] - st.x[a];
+      const int noc = segment_obstacles(s.box, st, seg, lw.force_exponent(), oc);
       unsigned used = 0;
-      SphereSlots& slots = sp.slots[i];
+      SegmentSlots& slots = st.seg_slots[seg];
+      const double R = st.segment_radius_m(seg);
+      const Vec3 w_seg = noc > 0 ? st.segment_angular_velocity(seg, d) : Vec3(Vec3::Zero());
       for (int c = 0; c < noc; ++c) {
         const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
         bool fresh = false;
         const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
-        Vec3 scratch_shear = Vec3::Zero();
-        Vec3 scratch_rolling = Vec3::Zero();
-        Vec3& shear = k >= 0 ? slots[static_cast<std::size_t>(k)].shear : scratch_shear;
-        const Vec3 lever = geo.point - sp.x[i];
-        const Vec3 vrel = sp.v[i] + sp.w[i].cross(lever);
-        const PairCoefficients& pc = lw.pair(sp.material[i], Material::steel);
-        const ContactForce cf = contact_force(lw, pc, geo, vrel, q_inv_mass[i] * q_f[i], mi, sp.radius_m[i], shear, history_dt);
-        f += cf.force;
-        tq += lever.cross(cf.force);
-        if (roll && pc.rolling_friction > 0.0) {
-          Vec3& m_r = k >= 0 ? sp.slot_rolling[i][static_cast<std::size_t>(k)] : scratch_rolling;
-          if (fresh) m_r.setZero();
-          rolling_torque(pc, cf, geo.normal, sp.w[i], sp.radius_m[i], m_r, history_dt);
-          tq += m_r;
-        }
+        ObstacleSlot scratch;
+        ObstacleSlot& h = k >= 0 ? slots[static_cast<std::size_t>(k)] : scratch;
+        const double t = geo.t_a;
+        const Vec3 r = -(R - 0.5 * geo.overlap) * geo.normal;  // the normal points from the obstacle to the axis
+        const Vec3 vrel = (1.0 - t) * st.v[a] + t * st.v[a + 1] + w_seg.cross(r);
+        const PairCoefficients& pc = lw.pair(Material::straw, Material::steel);
+        const Vec3 arel = (1.0 - t) * node_acceleration(a) + t * node_acceleration(a + 1);
+        const ContactForce cf = contact_force(lw, pc, geo, vrel, arel, st.segment_point_mass(seg, t), R, h.shear, history_dt);
+        fa += (1.0 - t) * cf.force;
+        fb += t * cf.force;
+        moment += r.cross(cf.force);
       }
       release_unused_slots(slots, used);
-      for (std::uint32_t p = q_start[i]; p < q_start[i + 1]; ++p) {
-        if (q_active[p]) {
-          f += q_force[p].force;
-          tq += q_force[p].torque_i;
+      for (std::uint32_t k = pl.sg_rev_start[seg]; k < pl.sg_rev_start[seg + 1]; ++k) {
+        const std::uint32_t p = pl.sg_rev[k];
+        if (pl.sg_active[p]) {
+          const double t = pl.sg_force[p].t;
+          fa -= (1.0 - t) * pl.sg_force[p].force;
+          fb -= t * pl.sg_force[p].force;
+          moment += pl.sg_force[p].segment_moment;
         }
       }
-      for (std::uint32_t k = q_rev_start[i]; k < q_rev_start[i + 1]; ++k) {
-        const std::uint32_t p = q_rev[k];
-        if (q_active[p]) {
-          const SpherePairForce& pf = q_force[p];
-          f -= pf.force;
-          if (roll) {
-            tq += pf.lever_ratio * (pf.torque_i - q_rolling[p]) - q_rolling[p];
-          } else {
-            tq += pf.lever_ratio * pf.torque_i;
-          }
+      for (std::uint32_t k = pl.gg_rev_start[seg]; k < pl.gg_rev_start[seg + 1]; ++k) {
+        const std::uint32_t e = pl.gg_rev[k];
+        const std::uint32_t p = e >> 1;
+        if (!pl.gg_active[p]) continue;
+        const SegmentPairForce& pf = pl.gg_force[p];
+        if (e & 1u) {
+          fa -= (1.0 - pf.t_b) * pf.force;
+          fb -= pf.t_b * pf.force;
+          moment += pf.moment_b;
+        } else {
+          fa += (1.0 - pf.t_a) * pf.force;
+          fb += pf.t_a * pf.force;
+          moment += pf.moment_a;
         }
       }
-      if (ns > 0) {
-        for (std::uint32_t p = pl.sg_start[i]; p < pl.sg_start[i + 1]; ++p) {
-          if (pl.sg_active[p]) {
-            f += pl.sg_force[p].force;
-            tq += pl.sg_force[p].torque;
-          }
-        }
+      // The axial part M·û turns the spin; the part across, M⟂, is the couple (M⟂ × d)/|d|²
+      // on the end node and its opposite on the first (straw.hpp). (M⟂ × d = M × d.)
+      const double d2 = d.squaredNorm();
+      double axial = 0.0;
+      if (d2 > 0.0 && (moment.x() != 0.0 || moment.y() != 0.0 || moment.z() != 0.0)) {
+        const double inv_len = 1.0 / std::sqrt(d2);
+        axial = inv_len * moment.dot(d);
+        const Vec3 couple = (inv_len * inv_len) * moment.cross(d);
+        fa -= couple;
+        fb += couple;
       }
-      if (local) {
-        const Vec3 rest_force = -((mi * inv_dt) * sp.v[i] + body + f);
-        const Vec3 rest_torque = -((inv_dt / sp.inv_inertia[i]) * sp.w[i] + tq);
-        f = body + local_damping(f, rest_force, lambda);
-        tq = local_damping(tq, rest_torque, lambda);
-      }
-      sp.force[i] = f;
-      sp.torque[i] = tq;
-    }
+      st.seg_fa[seg] = fa;
+      st.seg_fb[seg] = fb;
+      st.seg_spin_torque[seg] = axial;
+    };
 
-    if (ns > 0) {
-      // 5. a segment: walls and bars, and the gather of its pairs, as forces on the two nodes
-      //    and a moment about the axis point, which becomes spin torque and node couple.
-      auto segment_forces = [&](std::uint32_t seg) {
-        const std::uint32_t a = st.seg_node[seg];
-        Vec3 fa = Vec3::Zero();
-        Vec3 fb = Vec3::Zero();
-        Vec3 moment = Vec3::Zero();
-        const Vec3 d = st.x[a + 1] - st.x[a];
-        const int noc = segment_obstacles(s.box, st, seg, lw.force_exponent(), oc);
-        unsigned used = 0;
-        SegmentSlots& slots = st.seg_slots[seg];
-        const double R = st.segment_radius_m(seg);
-        const Vec3 w_seg = noc > 0 ? st.segment_angular_velocity(seg, d) : Vec3(Vec3::Zero());
-        for (int c = 0; c < noc; ++c) {
-          const ContactGeometry& geo = oc[static_cast<std::size_t>(c)].geometry;
-          bool fresh = false;
-          const int k = claim_slot(slots, oc[static_cast<std::size_t>(c)].key, used, fresh);
-          ObstacleSlot scratch;
-          ObstacleSlot& h = k >= 0 ? slots[static_cast<std::size_t>(k)] : scratch;
-          const double t = geo.t_a;
-          const Vec3 r = -(R - 0.5 * geo.overlap) * geo.normal;  // the normal points from the obstacle to the axis
-          const Vec3 vrel = (1.0 - t) * st.v[a] + t * st.v[a + 1] + w_seg.cross(r);
-          const PairCoefficients& pc = lw.pair(Material::straw, Material::steel);
-          const Vec3 arel = (1.0 - t) * node_acceleration(a) + t * node_acceleration(a + 1);
-          const ContactForce cf = contact_force(lw, pc, geo, vrel, arel, st.segment_point_mass(seg, t), R, h.shear, history_dt);
-          fa += (1.0 - t) * cf.force;
-          fb += t * cf.force;
-          moment += r.cross(cf.force);
-        }
-        release_unused_slots(slots, used);
-        for (std::uint32_t k = pl.sg_rev_start[seg]; k < pl.sg_rev_start[seg + 1]; ++k) {
-          const std::uint32_t p = pl.sg_rev[k];
-          if (pl.sg_active[p]) {
-            const double t = pl.sg_force[p].t;
-            fa -= (1.0 - t) * pl.sg_force[p].force;
-            fb -= t * pl.sg_force[p].force;
-            moment += pl.sg_force[p].segment_moment;
-          }
-        }
-        for (std::uint32_t k = pl.gg_rev_start[seg]; k < pl.gg_rev_start[seg + 1]; ++k) {
-          const std::uint32_t e = pl.gg_rev[k];
-          const std::uint32_t p = e >> 1;
-          if (!pl.gg_active[p]) continue;
-          const SegmentPairForce& pf = pl.gg_force[p];
-          if (e & 1u) {
-            fa -= (1.0 - pf.t_b) * pf.force;
-            fb -= pf.t_b * pf.force;
-            moment += pf.moment_b;
-          } else {
-            fa += (1.0 - pf.t_a) * pf.force;
-            fb += pf.t_a * pf.force;
-            moment += pf.moment_a;
-          }
-        }
-        // The axial part M·û turns the spin; the part across, M⟂, is the couple (M⟂ × d)/|d|²
-        // on the end node and its opposite on the first (straw.hpp). (M⟂ × d = M × d.)
-        const double d2 = d.squaredNorm();
-        double axial = 0.0;
-        if (d2 > 0.0 && (moment.x() != 0.0 || moment.y() != 0.0 || moment.z() != 0.0)) {
-          const double inv_len = 1.0 / std::sqrt(d2);
-          axial = inv_len * moment.dot(d);
-          const Vec3 couple = (inv_len * inv_len) * moment.cross(d);
-          fa -= couple;
-          fb += couple;
-        }
-        st.seg_fa[seg] = fa;
-        st.seg_fb[seg] = fb;
-        st.seg_spin_torque[seg] = axial;
-      };
-
-      // 6. straws, one at a time: its segments (5.), then the node forces = gravity + external +
-      //    contacts + internal springs. (nowait: the end of the parallel region is the barrier.)
+    // 6. straws, one at a time: its segments (5.), then the node forces = gravity + external +
+    //    contacts + internal springs. (nowait: what follows in the team reads only the forces of
+    //    its own share, integrator.hpp; the end of the parallel region is the barrier.)
 #pragma omp for schedule(static, straw_chunk) nowait
-      for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
-        const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
-        const std::uint32_t first = m.first_node;
-        const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
-        for (std::uint32_t seg = seg0; seg + 1 < seg0 + m.node_count; ++seg) segment_forces(seg);
-        auto body_force = [&](std::uint32_t node) {
-          return Vec3(st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node]);
-        };
+    for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
+      const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
+      const std::uint32_t first = m.first_node;
+      const std::uint32_t seg0 = first - static_cast<std::uint32_t>(kk);  // straws' segments are contiguous
+      for (std::uint32_t seg = seg0; seg + 1 < seg0 + m.node_count; ++seg) segment_forces(seg);
+      auto body_force = [&](std::uint32_t node) {
+        return Vec3(st.node_mass_kg[node] * g + st.external[node] - (drag * st.node_mass_kg[node]) * st.v[node]);
+      };
+      for (std::uint32_t j = 0; j < m.node_count; ++j) {
+        const std::uint32_t node = first + j;
+        Vec3 f = local ? Vec3(Vec3::Zero()) : body_force(node);  // with local damping: contacts and springs first
+        if (j > 0) f += st.seg_fb[seg0 + j - 1];
+        if (j + 1 < m.node_count) f += st.seg_fa[seg0 + j];
+        st.force[node] = f;
+        st.spin_torque[node] = j + 1 < m.node_count ? st.seg_spin_torque[seg0 + j] : 0.0;
+      }
+      const StrawState state{&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]};
+      add_straw_internal_forces(m, state, &st.force[first]);
+      if (local) {
         for (std::uint32_t j = 0; j < m.node_count; ++j) {
           const std::uint32_t node = first + j;
-          Vec3 f = local ? Vec3(Vec3::Zero()) : body_force(node);  // with local damping: contacts and springs first
-          if (j > 0) f += st.seg_fb[seg0 + j - 1];
-          if (j + 1 < m.node_count) f += st.seg_fa[seg0 + j];
-          st.force[node] = f;
-          st.spin_torque[node] = j + 1 < m.node_count ? st.seg_spin_torque[seg0 + j] : 0.0;
-        }
-        const StrawState state{&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]};
-        add_straw_internal_forces(m, state, &st.force[first]);
-        if (local) {
-          for (std::uint32_t j = 0; j < m.node_count; ++j) {
-            const std::uint32_t node = first + j;
-            const Vec3 body = body_force(node);
-            const Vec3 rest = -((st.node_mass_kg[node] * inv_dt) * st.v[node] + body + st.force[node]);
-            st.force[node] = body + local_damping(st.force[node], rest, lambda);
-            // The spin torque (its contacts; the torsion springs are integrated with the spins
-            // and keep only their own damping) like a kernel's torque.
-            const double torque = st.spin_torque[node];
-            const double cap = lambda * std::abs(torque);
-            const double rest_torque = -((m.spin_inertia * inv_dt) * st.spin[node] + torque);
-            if (j + 1 < m.node_count) st.spin_torque[node] = torque + std::clamp(rest_torque, -cap, cap);
-          }
+          const Vec3 body = body_force(node);
+          const Vec3 rest = -((st.node_mass_kg[node] * inv_dt) * st.v[node] + body + st.force[node]);
+          st.force[node] = body + local_damping(st.force[node], rest, lambda);
+          // The spin torque (its contacts; the torsion springs are integrated with the spins
+          // and keep only their own damping) like a kernel's torque.
+          const double torque = st.spin_torque[node];
+          const double cap = lambda * std::abs(torque);
+          const double rest_torque = -((m.spin_inertia * inv_dt) * st.spin[node] + torque);
+          if (j + 1 < m.node_count) st.spin_torque[node] = torque + std::clamp(rest_torque, -cap, cap);
         }
       }
     }
   }
+}
+
+void compute_forces(SimulationState& s, double t_force, double history_dt) {
+#pragma omp parallel num_threads(s.threads)
+  compute_forces_team(s, t_force, history_dt);
 }
 
 // ---------------------------------------------------------------- energy

@@ -17,6 +17,9 @@ namespace winnow::engine {
 /// straw internals). history_dt: the step the tangential springs advance by (0 when forces are
 /// only refreshed, e.g. at construction or after adding bodies).
 void compute_forces(SimulationState& s, double t_force, double history_dt);
+/// The same, as the team's part inside a parallel region of s.threads threads that every thread
+/// calls (Simulation::step's one region per step); no barrier at its end (integrator.hpp).
+void compute_forces_team(SimulationState& s, double t_force, double history_dt);
 
 /// Elastic energy stored in the normal springs of all contacts now [J].
 [[nodiscard]] double contact_energy_j(const SimulationState& s);

@@ -11,59 +11,52 @@
 
 namespace winnow::engine {
 
-double kick_drift(SimulationState& s, double dt_step, bool& ok) {
+void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
   const double h = 0.5 * dt_step;
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
   const LateralPeriod& period = s.period;
-  double max_d2 = 0.0;
   const auto ni = static_cast<std::ptrdiff_t>(sp.size());
   const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const double limit = s.min_radius / dt_step;
   const double limit2 = limit * limit;
-  int bad = 0;
-#pragma omp parallel num_threads(s.threads) reduction(max : max_d2) reduction(| : bad)
-  {
-    std::vector<double> scratch;  // per thread, for the torsion solve
-    // (nowait: the straws below touch no sphere.)
+  std::vector<double> scratch;  // per thread, for the torsion solve
+  // (nowait: the straws below touch no sphere.)
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
-      sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
-      bad |= !(sp.v[i].squaredNorm() <= limit2);
-      sp.x[i] += dt_step * sp.v[i];
-      if (period.periodic) period.wrap(sp.x[i]);
-      const double d2 = period.minimum_image(sp.x[i] - sp.x_at_build[i]).squaredNorm();
-      max_d2 = std::max(max_d2, d2);
-    }
-    // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
-    // the joints and the spins through the torsion springs (implicit), which read only the
-    // straw's own nodes: no barrier between the two.
+  for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
+    sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
+    bad |= !(sp.v[i].squaredNorm() <= limit2);
+    sp.x[i] += dt_step * sp.v[i];
+    if (period.periodic) period.wrap(sp.x[i]);
+    const double d2 = period.minimum_image(sp.x[i] - sp.x_at_build[i]).squaredNorm();
+    max_d2 = std::max(max_d2, d2);
+  }
+  // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
+  // the joints and the spins through the torsion springs (implicit), which read only the
+  // straw's own nodes: no barrier between the two.
 #pragma omp for schedule(static, straw_chunk) nowait
-    for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
-      const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
-      const std::uint32_t first = m.first_node;
-      for (std::uint32_t j = first; j < first + m.node_count; ++j) {
-        st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];  // the segment starting here (0 at a last node)
-        if (st.fixed[j]) continue;
-        st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
-        bad |= !(st.v[j].squaredNorm() <= limit2);
-        st.x[j] += dt_step * st.v[j];
-        max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
-      }
-      advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]}, dt_step, scratch);
-      for (std::uint32_t j = 0; j + 1 < m.node_count; ++j) {
-        const double w = st.spin[first + j];
-        bad |= !(m.radius_m * m.radius_m * w * w <= limit2);
-      }
+  for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
+    const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
+    const std::uint32_t first = m.first_node;
+    for (std::uint32_t j = first; j < first + m.node_count; ++j) {
+      st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];  // the segment starting here (0 at a last node)
+      if (st.fixed[j]) continue;
+      st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+      bad |= !(st.v[j].squaredNorm() <= limit2);
+      st.x[j] += dt_step * st.v[j];
+      max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
+    }
+    advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]}, dt_step, scratch);
+    for (std::uint32_t j = 0; j + 1 < m.node_count; ++j) {
+      const double w = st.spin[first + j];
+      bad |= !(m.radius_m * m.radius_m * w * w <= limit2);
     }
   }
-  ok = bad == 0;
-  return max_d2;
 }
 
-bool kick(SimulationState& s, double dt_step) {
+void kick(SimulationState& s, double dt_step, bool& bad) {
   const double h = 0.5 * dt_step;
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
@@ -71,30 +64,25 @@ bool kick(SimulationState& s, double dt_step) {
   const auto nki = static_cast<std::ptrdiff_t>(st.straw_count());
   const double limit = s.min_radius / dt_step;
   const double limit2 = limit * limit;
-  int bad = 0;
-#pragma omp parallel num_threads(s.threads) reduction(| : bad)
-  {
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
-      sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
-      const double r = sp.radius_m[i];
-      bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
-    }
-    // Straws in the chunks of the other straw loops (simulation_state.hpp). (nowait: the end of
-    // the parallel region waits for every thread anyway.)
+  for (std::ptrdiff_t ii = 0; ii < ni; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    sp.v[i] += (h * sp.inv_mass[i]) * sp.force[i];
+    sp.w[i] += (h * sp.inv_inertia[i]) * sp.torque[i];
+    const double r = sp.radius_m[i];
+    bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
+  }
+  // Straws in the chunks of the other straw loops (simulation_state.hpp). (nowait: the end of
+  // the step's parallel region waits for every thread.)
 #pragma omp for schedule(static, straw_chunk) nowait
-    for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
-      const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
-      for (std::uint32_t j = m.first_node; j < m.first_node + m.node_count; ++j) {
-        if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
-        st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];
-        bad |= !(st.v[j].squaredNorm() <= limit2);
-      }
+  for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
+    const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
+    for (std::uint32_t j = m.first_node; j < m.first_node + m.node_count; ++j) {
+      if (!st.fixed[j]) st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+      st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];
+      bad |= !(st.v[j].squaredNorm() <= limit2);
     }
   }
-  return bad == 0;
 }
 
 void fail_unstable(const SimulationState& s, double dt_step) {

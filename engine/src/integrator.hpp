@@ -12,11 +12,18 @@
 
 namespace winnow::engine {
 
-/// First half kick and drift. Returns the largest squared displacement since the last list
-/// build; `ok` = false when some body ran away in this step.
-double kick_drift(SimulationState& s, double dt, bool& ok);
-/// Second half kick. Returns false when some body ran away in this step.
-[[nodiscard]] bool kick(SimulationState& s, double dt);
+// kick_drift and kick are the team's part of the step: every thread of the step's parallel
+// region (Simulation::step) calls them, and their loops are shared among the team (orphaned
+// `omp for ... nowait`, no barrier at their end). Each thread's share of a loop is the same in
+// every such loop over the same bodies (schedule(static), the same count and chunk: OpenMP
+// gives the same iterations to the same thread), so kick reads only forces that the same thread
+// wrote in compute_forces_team, and needs no barrier after it.
+
+/// First half kick and drift of this thread's share. Raises max_d2 to the largest squared
+/// displacement since the last list build among its bodies; sets `bad` when one ran away.
+void kick_drift(SimulationState& s, double dt, double& max_d2, bool& bad);
+/// Second half kick of this thread's share; sets `bad` when some body ran away.
+void kick(SimulationState& s, double dt, bool& bad);
 /// Throws std::runtime_error naming the first body that ran away (called when kick_drift or
 /// kick reported one).
 [[noreturn]] void fail_unstable(const SimulationState& s, double dt);

@@ -76,16 +76,51 @@ Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 void Simulation::step(double dt_s, Observer* observer) {
   SimulationState& s = *m_state;
-  // First half: v += a dt/2, x += v dt.
-  bool ok = true;
-  const double max_d2 = kick_drift(s, dt_s, ok);
-  if (!ok) fail_unstable(s, dt_s);
   const double t_new = s.time + dt_s;
   // (The box moves with time; in the box frame only its acceleration, used below, matters.)
   const double half_skin = 0.5 * s.skin;
-  if (s.need_rebuild || max_d2 > half_skin * half_skin) s.rebuild();
-  compute_forces(s, t_new, dt_s);
-  if (!kick(s, dt_s)) fail_unstable(s, dt_s);
+  // One parallel region for the step (each fork, join and barrier costs a wake-up of the other
+  // threads, tens of µs when they sleep, OMP_WAIT_POLICY=passive): the first half kick and the
+  // drift (v += a dt/2, x += v dt), a barrier (every position moved, the displacements known),
+  // then, when the lists hold, the forces and the second half kick in the same region. A step
+  // that rebuilds leaves the region after the drift: the rebuild has parallel regions of its own.
+  double max_d2 = 0.0;
+  bool drift_ran_away = false;
+  bool kick_ran_away = false;
+  const bool lists_stale = s.need_rebuild;
+  auto must_rebuild = [&] { return lists_stale || max_d2 > half_skin * half_skin; };
+#pragma omp parallel num_threads(s.threads)
+  {
+    double my_d2 = 0.0;
+    bool my_bad = false;
+    kick_drift(s, dt_s, my_d2, my_bad);
+#pragma omp critical(winnow_step_drift)
+    {
+      max_d2 = std::max(max_d2, my_d2);
+      drift_ran_away = drift_ran_away || my_bad;
+    }
+#pragma omp barrier
+    // Nobody writes max_d2 or drift_ran_away from here on: every thread takes the same branch.
+    if (!drift_ran_away && !must_rebuild()) {
+      my_bad = false;
+      compute_forces_team(s, t_new, dt_s);
+      kick(s, dt_s, my_bad);
+      if (my_bad) {
+#pragma omp atomic write
+        kick_ran_away = true;
+      }
+    }
+  }
+  if (drift_ran_away) fail_unstable(s, dt_s);
+  if (must_rebuild()) {
+    s.rebuild();
+#pragma omp parallel num_threads(s.threads) reduction(|| : kick_ran_away)
+    {
+      compute_forces_team(s, t_new, dt_s);
+      kick(s, dt_s, kick_ran_away);
+    }
+  }
+  if (kick_ran_away) fail_unstable(s, dt_s);
   s.time = t_new;
   ++s.steps;
   remove_passed(s, observer);
