@@ -25,9 +25,12 @@
 // trajectories (tested).
 //
 // Threads: integration.threads OpenMP threads per simulation (num_threads clauses, no global
-// setting). The step has a handful of parallel loops and barriers; on a machine with fewer free
-// cores than threads, set OMP_WAIT_POLICY=passive in the process that runs the engine, or
-// spinning barriers will waste the oversubscribed cores.
+// setting). A step is one parallel region (two when it rebuilds the neighbour lists, whose
+// rebuild has regions of its own) with four barriers inside. How a thread waits at them is the
+// OpenMP runtime's choice, set by the process's environment: libgomp's default spins a while,
+// then sleeps (the fast choice on free cores); OMP_WAIT_POLICY=passive sleeps at once, which
+// leaves shared or oversubscribed cores to others but costs each wait a wake-up (a mixed bed at
+// 2 threads: 1.1–1.3× one thread passive, up to 2× spinning; bench/RESULTS.md).
 //
 // Storage: spheres are reordered by grid cell at every neighbour-list rebuild (for locality);
 // ids (sphere_ids(), Snapshot, PassedBody) are stable. Straw nodes keep their order (a straw's
