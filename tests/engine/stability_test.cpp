@@ -123,36 +123,46 @@ TEST(Stability, SetOscillationRejectsAStepTooLargeForTheNewMotion) {
   EXPECT_NO_THROW(sim.set_oscillation(agitation));
 }
 
+// Both run with 1 and 2 threads: the step is one parallel region whose threads must all leave
+// it on a run-away (found by the drift, before the forces, or by the second half kick).
 TEST(Stability, NonFiniteStateThrowsNamingTheBodyAndIsNeverReportedPassed) {
-  SimulationConfig c = soft_straw_box();
-  add_end_node_column(c, 2, 0.0);
-  c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
-  Simulation sim(c);
-  CountPassed passed;
-  sim.step(c.integration.dt_s, &passed);
-  sim.set_node_external_force(sim.straw_first_node(1) + 2, Vec3(0.0, 0.0, std::nan("")));
-  try {
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    SimulationConfig c = soft_straw_box();
+    add_end_node_column(c, 2, 0.0);
+    c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
+    c.integration.threads = threads;
+    Simulation sim(c);
+    CountPassed passed;
     sim.step(c.integration.dt_s, &passed);
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("straw id 1 node 2"), std::string::npos) << what;
-    EXPECT_NE(what.find("step 2"), std::string::npos) << what;
+    sim.set_node_external_force(sim.straw_first_node(1) + 2, Vec3(0.0, 0.0, std::nan("")));
+    try {
+      sim.step(c.integration.dt_s, &passed);
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("straw id 1 node 2"), std::string::npos) << what;
+      EXPECT_NE(what.find("step 2"), std::string::npos) << what;
+    }
+    EXPECT_EQ(passed.passed, 0);
   }
-  EXPECT_EQ(passed.passed, 0);
 }
 
 TEST(Stability, RunawayBodyThrowsBeforeItLeavesTheBox) {
   // A body moving more than the smallest radius per step is a blow-up, not a passing body.
-  SimulationConfig c = soft_straw_box();
-  add_end_node_column(c, 1, 0.0);
-  c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
-  Simulation sim(c);
-  CountPassed passed;
-  const double too_fast = 1.5 * 0.002 / c.integration.dt_s;
-  for (std::uint32_t j = 0; j < 4; ++j) sim.set_node_velocity(j, Vec3(0.0, 0.0, -too_fast));
-  EXPECT_THROW(sim.step(c.integration.dt_s, &passed), std::runtime_error);
-  EXPECT_EQ(passed.passed, 0);
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    SimulationConfig c = soft_straw_box();
+    add_end_node_column(c, 1, 0.0);
+    c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
+    c.integration.threads = threads;
+    Simulation sim(c);
+    CountPassed passed;
+    const double too_fast = 1.5 * 0.002 / c.integration.dt_s;
+    for (std::uint32_t j = 0; j < 4; ++j) sim.set_node_velocity(j, Vec3(0.0, 0.0, -too_fast));
+    EXPECT_THROW(sim.step(c.integration.dt_s, &passed), std::runtime_error);
+    EXPECT_EQ(passed.passed, 0);
+  }
 }
 
 }  // namespace
