@@ -89,6 +89,15 @@ void Simulation::step(double dt_s, Observer* observer) {
   bool kick_ran_away = false;
   const bool lists_stale = s.need_rebuild;
   auto must_rebuild = [&] { return lists_stale || max_d2 > half_skin * half_skin; };
+  auto forces_and_kick = [&] {  // the team's part after the drift (and the rebuild, if any)
+    bool bad = false;
+    compute_forces_team(s, t_new, dt_s);
+    kick(s, dt_s, bad);
+    if (bad) {
+#pragma omp atomic write
+      kick_ran_away = true;
+    }
+  };
 #pragma omp parallel num_threads(s.threads)
   {
     double my_d2 = 0.0;
@@ -101,24 +110,13 @@ void Simulation::step(double dt_s, Observer* observer) {
     }
 #pragma omp barrier
     // Nobody writes max_d2 or drift_ran_away from here on: every thread takes the same branch.
-    if (!drift_ran_away && !must_rebuild()) {
-      my_bad = false;
-      compute_forces_team(s, t_new, dt_s);
-      kick(s, dt_s, my_bad);
-      if (my_bad) {
-#pragma omp atomic write
-        kick_ran_away = true;
-      }
-    }
+    if (!drift_ran_away && !must_rebuild()) forces_and_kick();
   }
   if (drift_ran_away) fail_unstable(s, dt_s);
   if (must_rebuild()) {
     s.rebuild();
-#pragma omp parallel num_threads(s.threads) reduction(|| : kick_ran_away)
-    {
-      compute_forces_team(s, t_new, dt_s);
-      kick(s, dt_s, kick_ran_away);
-    }
+#pragma omp parallel num_threads(s.threads)
+    forces_and_kick();
   }
   if (kick_ran_away) fail_unstable(s, dt_s);
   s.time = t_new;

@@ -65,10 +65,17 @@ void add_end_node_column(SimulationConfig& c, int count, double speed) {
   }
 }
 
-TEST(Stability, EndNodeColumnLandingOnABarCrossingStaysBoundedAtTheValidatedStep) {
+// The soft box with such a column, stepped at the validated step, with `threads` engine threads.
+SimulationConfig column_at_validated_step(int count, double speed, int threads = 1) {
   SimulationConfig c = soft_straw_box();
-  add_end_node_column(c, 10, 2.5);
+  add_end_node_column(c, count, speed);
   c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
+  c.integration.threads = threads;
+  return c;
+}
+
+TEST(Stability, EndNodeColumnLandingOnABarCrossingStaysBoundedAtTheValidatedStep) {
+  const SimulationConfig c = column_at_validated_step(10, 2.5);
   Simulation sim(c);
   CountPassed passed;
   double fastest = 0.0;
@@ -110,9 +117,7 @@ TEST(Stability, CriticalStepCoversTwoStrawEndNodes) {
 }
 
 TEST(Stability, SetOscillationRejectsAStepTooLargeForTheNewMotion) {
-  SimulationConfig c = soft_straw_box();
-  add_end_node_column(c, 1, 0.0);
-  c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
+  const SimulationConfig c = column_at_validated_step(1, 0.0);
   Simulation sim(c);
   OscillationSettings violent;
   violent.amplitude_m = 0.5;
@@ -128,10 +133,7 @@ TEST(Stability, SetOscillationRejectsAStepTooLargeForTheNewMotion) {
 TEST(Stability, NonFiniteStateThrowsNamingTheBodyAndIsNeverReportedPassed) {
   for (const int threads : {1, 2}) {
     SCOPED_TRACE(threads);
-    SimulationConfig c = soft_straw_box();
-    add_end_node_column(c, 2, 0.0);
-    c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
-    c.integration.threads = threads;
+    const SimulationConfig c = column_at_validated_step(2, 0.0, threads);
     Simulation sim(c);
     CountPassed passed;
     sim.step(c.integration.dt_s, &passed);
@@ -152,10 +154,7 @@ TEST(Stability, RunawayBodyThrowsBeforeItLeavesTheBox) {
   // A body moving more than the smallest radius per step is a blow-up, not a passing body.
   for (const int threads : {1, 2}) {
     SCOPED_TRACE(threads);
-    SimulationConfig c = soft_straw_box();
-    add_end_node_column(c, 1, 0.0);
-    c.integration.dt_s = c.integration.dt_safety_factor * critical_time_step_s(c);
-    c.integration.threads = threads;
+    const SimulationConfig c = column_at_validated_step(1, 0.0, threads);
     Simulation sim(c);
     CountPassed passed;
     const double too_fast = 1.5 * 0.002 / c.integration.dt_s;
