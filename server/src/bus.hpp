@@ -55,6 +55,7 @@ struct ServerProcess {
 struct PeerLoad {
   int free_workers = 0;         ///< workers − running − queue length of an active server, else 0
   std::uint64_t jobs_done = 0;  ///< a new value is a new word even when free_workers reads the same
+  bool active = false;          ///< its state is "active": it bids for every request it reads
 };
 
 struct ClaimNews {
@@ -126,7 +127,8 @@ class Bus {
         const std::int64_t free = std::int64_t{info.workers} - info.running - info.queue_length;
         fn(id, true,
            PeerLoad{.free_workers = active ? static_cast<int>(std::clamp<std::int64_t>(free, 0, 1 << 20)) : 0,
-                    .jobs_done = info.jobs_done});
+                    .jobs_done = info.jobs_done,
+                    .active = active});
       } else if (sample_info.instance_state != DDS_IST_ALIVE) {
         fn(id, false, PeerLoad{});
       }

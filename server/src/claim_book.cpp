@@ -91,6 +91,13 @@ std::uint32_t ClaimBook::max_bid_round(const std::string& job_id) const {
   return round;
 }
 
+bool ClaimBook::heard_from(const std::string& job_id, const std::string& server_id, std::uint32_t round) const {
+  const auto job = m_jobs.find(job_id);
+  if (job == m_jobs.end()) return false;
+  const auto it = job->second.find(server_id);
+  return it != job->second.end() && (it->second.state == ClaimState::done || it->second.round >= round);
+}
+
 const Claim* ClaimBook::offer(const std::string& job_id) const {
   if (holder(job_id) != nullptr) return nullptr;
   auto job = m_jobs.find(job_id);

@@ -15,7 +15,25 @@ constexpr std::chrono::milliseconds discovery_grace{1000};
 /// A peer's unchanged ServerInfo counts its free workers afresh this long after it last did (work
 /// stealing): a peer that did not take our last offer is offered again at most this often.
 constexpr std::chrono::milliseconds recount_after{3000};
+/// How much longer than claim_settle_s an election waits for an active peer's bid (word_wait()).
+constexpr std::chrono::milliseconds peer_word_grace{10000};
 }  // namespace
+
+Clock::duration WorkSharing::word_wait() const {
+  // claim_settle_s, then long enough for a lost bid to be resent: a reader whose NACK is lost
+  // asks again after Cyclone's AutoReschedNackDelay (3 s), so 10 s covers three losses in a row
+  // (test lossy_election, 30 % of the packets lost: a stall of 3.3 s seen). A peer silent that
+  // long did not read the request (it joined after the client's writer left, say).
+  return from_seconds(m_config.claim_settle_s) + peer_word_grace;
+}
+
+std::vector<std::string> WorkSharing::unheard_peers(const std::string& id, std::uint32_t round) const {
+  std::vector<std::string> silent;
+  for (const auto& [server, peer] : m_peers) {
+    if (peer.load.active && !m_claims.heard_from(id, server, round)) silent.push_back(server);
+  }
+  return silent;
+}
 
 WorkSharing::WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& ledger, spdlog::logger& log)
     : m_config(config), m_bus(bus), m_ledger(ledger), m_log(log) {}
@@ -70,6 +88,7 @@ void WorkSharing::bid(const std::string& id, Candidate& c, std::uint32_t round) 
   c.load = c.rejection ? rejecting_load : load_milli();
   m_bus.write_claim(id, ClaimState::bid, round, c.load);
   const auto now = Clock::now();
+  c.bid_at = now;
   // Alone on the domain (no other ServerInfo) a bid needs no settling; a new server waits for
   // discovery first either way.
   c.decide_at = std::max(m_peers.empty() ? now : now + from_seconds(m_config.claim_settle_s),
@@ -143,11 +162,23 @@ Election WorkSharing::elect() {
       bid(id, c, top);  // others already moved on to a later round: join it
       continue;
     }
+    // Every active peer reads every request and bids for it (to run it or to reject it): the
+    // election waits for each one's word, so that two servers whose bids cross late (a loaded
+    // host, a lossy network) do not each decide alone and both answer (test lossy_election). Not
+    // for an offer's round: a peer that would not wait less there does not bid. A peer silent for
+    // word_wait() has not read the request: decided without it.
+    const bool offered_round = m_claims.offer(id) != nullptr;
+    const auto silent = offered_round ? std::vector<std::string>{} : unheard_peers(id, c.round);
+    if (!silent.empty() && now < c.bid_at + word_wait()) continue;
     Claim mine;
     mine.server_id = m_config.server_id;
     mine.round = c.round;
     mine.load = c.load;
     if (m_claims.winner(id, mine) == m_config.server_id) {
+      if (!silent.empty()) {
+        m_log.info("job {}: no bid from server {} within {:.1f} s; elected without it", id, shown(silent.front()),
+                   std::chrono::duration<double>(word_wait()).count());
+      }
       won.push_back(id);
     } else {
       c.decide_at = now + from_seconds(m_config.claim_settle_s);  // the winner claims ownership (or its bid lapses) meanwhile
@@ -238,6 +269,7 @@ bool WorkSharing::note_peer(const std::string& server_id, bool alive, const Peer
         now - p.counted_at >= recount_after) {
       p = Peer{.load = load, .offered = 0, .counted_at = now};
     }
+    p.load.active = load.active;  // whether elections wait for its bid: always its latest word
     return added;
   }
   if (m_peers.erase(server_id) > 0) m_log.info("server {} is gone", shown(server_id));

@@ -163,6 +163,7 @@ class WorkSharing {
     std::uint32_t round = 0;
     std::int64_t load = 0;
     Clock::time_point decide_at{};
+    Clock::time_point bid_at{};  ///< when our bid of `round` was written
     std::string last_owner;   ///< who held it last (for the "taken over from" note)
     bool in_journal = false;  ///< our journal has a row (restart, or handed over earlier)
     bool moved = false;       ///< our bid is for an offer of `last_owner`
@@ -181,6 +182,10 @@ class WorkSharing {
     Clock::time_point counted_at{};  ///< when its free workers were counted afresh
   };
   void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
+  /// How long after its bid an election waits for the word of every active peer.
+  [[nodiscard]] Clock::duration word_wait() const;
+  /// The active peers with no word (ClaimBook::heard_from) for the job in `round`.
+  [[nodiscard]] std::vector<std::string> unheard_peers(const std::string& id, std::uint32_t round) const;
   /// 1000 × (queued + running + bidding to run) / workers.
   [[nodiscard]] std::int64_t load_milli() const;
 

@@ -84,6 +84,7 @@ set(_service_tests
   shared_archive_dir:144
   bus_fuzz:160
   split_verdict:161
+  lossy_election:162
   checkpoint_kill:180
   checkpoint_takeover:181
   work_stealing:190

@@ -173,6 +173,19 @@ int main() {
     check(book.offer("j") == nullptr && book.holder("j") == nullptr, "a dead owner's offer is gone");
     check(book.winner("j", claim("s2", ClaimState::bid, 2, 5000)) == "s3", "then the bids elect as after any death");
   }
+  {  // Who has spoken for a job in a round (an election waits for every active peer's word).
+    ClaimBook book;
+    check(!book.heard_from("j", "s2", 1), "nothing heard of a job no claim names");
+    book.update("j", claim("s2", ClaimState::bid, 1));
+    check(book.heard_from("j", "s2", 1) && !book.heard_from("j", "s3", 1), "a bid is s2's word, not s3's");
+    check(!book.heard_from("j", "s2", 2), "a bid of round 1 is no word in round 2 (a takeover)");
+    book.update("j", claim("s2", ClaimState::owner, 3));
+    check(book.heard_from("j", "s2", 2), "an owner claim of a later round is a word");
+    book.lapse("j", "s2");
+    check(!book.heard_from("j", "s2", 1), "a lapsed claim is forgotten: no word");
+    book.update("j", claim("s3", ClaimState::done, 0));
+    check(book.heard_from("j", "s3", 5), "a done claim is a word in every round");
+  }
   if (failures == 0) std::puts("claim book ok");
   return failures == 0 ? 0 : 1;
 }

@@ -7,9 +7,11 @@
 # stays under a stated bound. The servers' limits keep every valid job tiny, so the run is quick:
 # max_bodies 2000 and max_steps 5000 (a job is at most 10⁷ body-steps, well under a second),
 # max_simulated_s 0.5, max_snapshots 5, a short queue (max_queue 8: a flood is answered "queue
-# is full" at once) and crop_set_wait_s 0.5. claim_settle_s stays at its default, 0.3 s: an
-# election assumes the other servers' bids arrive within it, and with 0.1 s two servers on 2
-# loaded cores (load 7) both rejected 18 of 5527 requests, each deciding alone 30 ms apart. $WINNOW_FUZZ_SAMPLES (default 10000) and
+# is full" at once) and crop_set_wait_s 0.5. claim_settle_s stays at its default, 0.3 s. An
+# election once assumed the other servers' bids arrived within it: with 0.1 s two servers on 2
+# loaded cores (load 7) both rejected 18 of 5527 requests, each deciding alone 30 ms apart, and
+# on CI (stop 21) with 0.3 s some were answered by both (the one count its summary did not print). Now it waits for every active peer's
+# bid (work_sharing.cpp, word_wait; test lossy_election). $WINNOW_FUZZ_SAMPLES (default 10000) and
 # $WINNOW_FUZZ_SEED (default 1) choose the run: the nightly mode is e.g. WINNOW_FUZZ_SAMPLES=200000.
 # $WINNOW_FUZZ_SERVERS (default 2) servers share the work: their verdicts on one request differ
 # when a crop set reached only one of them, or their queues differ, and the election decides
@@ -38,8 +40,10 @@ client --timeout 20 list >/dev/null || fail "servers not up"
 sleep 1  # both see each other (work sharing elects one owner per job)
 rc=0
 "$PROBE" fuzz "$domain" "$samples" "$seed" >"$work/fuzz.json" || rc=$?
-jq -c '{sent, write_errors, requests, ids_with_final_status, ids_with_two_final_states, ids_finished_by_two_servers,
-        final_states, missing, conflicts, write_s, total_s}' "$work/fuzz.json" >&2 || cat "$work/fuzz.json" >&2
+# Every count the probe's verdict rests on (ok in bus_fuzz.cpp), so that a failure says which.
+jq -c '{sent, write_errors, requests, request_ids, ids_with_final_status, ids_with_two_final_states,
+        ids_finished_by_two_servers, ids_answered_by_two_servers, answered_by_two, final_states, missing, conflicts,
+        write_s, total_s}' "$work/fuzz.json" >&2 || cat "$work/fuzz.json" >&2
 for s in "${names[@]}"; do kill -0 "${pid[$s]}" 2>/dev/null || fail "server $s died during the fuzz"; done
 ((rc == 0)) || fail "fuzz: not every request got exactly one final state (probe exit $rc)"
 # Peak RSS bound: a server holds at most a few samples of 10⁶ bytes or elements at once (16 MB

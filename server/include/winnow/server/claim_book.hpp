@@ -76,6 +76,9 @@ class ClaimBook {
   [[nodiscard]] std::uint32_t max_round(const std::string& job_id) const;
   /// The highest round among the alive bids (0 if none).
   [[nodiscard]] std::uint32_t max_bid_round(const std::string& job_id) const;
+  /// Whether `server_id` has spoken for the job in `round` or later: a claim of such a round, or
+  /// a done claim. An election waits for this of every active peer (WorkSharing::elect).
+  [[nodiscard]] bool heard_from(const std::string& job_id, const std::string& server_id, std::uint32_t round) const;
   /// The alive offered claim of the job (the one with the highest round), when nobody holds it.
   [[nodiscard]] const Claim* offer(const std::string& job_id) const;
   /// The server elected among `mine` and the alive bids of the same round. When an offer of that
