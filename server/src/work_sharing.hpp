@@ -3,7 +3,8 @@
 // Work sharing (README "Several servers on one domain"): the claim book of the other servers'
 // JobClaims, the jobs this server may have to run (candidates), bidding and the election. Every
 // server that sees a request bids for it — to run it, or with rejecting_load to reject it; after
-// claim_settle_s the alive bids elect one owner (ClaimBook's rules), which alone journals, queues,
+// claim_settle_s, and once every active peer has bid (or word_wait() has passed), the alive bids
+// elect one owner (ClaimBook's rules), which alone journals, queues,
 // runs and publishes the job, or publishes its rejection. The others
 // stand by; when the owner's claim loses liveliness (its process died) or is disposed (it
 // stopped) before the job is done, they bid again in the next round and the winner takes it over.
