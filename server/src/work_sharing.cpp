@@ -27,12 +27,11 @@ Clock::duration WorkSharing::word_wait() const {
   return from_seconds(m_config.claim_settle_s) + peer_word_grace;
 }
 
-std::vector<std::string> WorkSharing::unheard_peers(const std::string& id, std::uint32_t round) const {
-  std::vector<std::string> silent;
+std::optional<std::string> WorkSharing::unheard_peer(const std::string& id, std::uint32_t round) const {
   for (const auto& [server, peer] : m_peers) {
-    if (peer.load.active && !m_claims.heard_from(id, server, round)) silent.push_back(server);
+    if (peer.load.active && !m_claims.heard_from(id, server, round)) return server;
   }
-  return silent;
+  return std::nullopt;
 }
 
 WorkSharing::WorkSharing(const ServerConfig& config, Bus& bus, const JobLedger& ledger, spdlog::logger& log)
@@ -167,16 +166,15 @@ Election WorkSharing::elect() {
     // host, a lossy network) do not each decide alone and both answer (test lossy_election). Not
     // for an offer's round: a peer that would not wait less there does not bid. A peer silent for
     // word_wait() has not read the request: decided without it.
-    const bool offered_round = m_claims.offer(id) != nullptr;
-    const auto silent = offered_round ? std::vector<std::string>{} : unheard_peers(id, c.round);
-    if (!silent.empty() && now < c.bid_at + word_wait()) continue;
+    const auto silent = m_claims.offer(id) != nullptr ? std::nullopt : unheard_peer(id, c.round);
+    if (silent && now < c.bid_at + word_wait()) continue;
     Claim mine;
     mine.server_id = m_config.server_id;
     mine.round = c.round;
     mine.load = c.load;
     if (m_claims.winner(id, mine) == m_config.server_id) {
-      if (!silent.empty()) {
-        m_log.info("job {}: no bid from server {} within {:.1f} s; elected without it", id, shown(silent.front()),
+      if (silent) {
+        m_log.info("job {}: no bid from server {} within {:.1f} s; elected without it", id, shown(*silent),
                    std::chrono::duration<double>(word_wait()).count());
       }
       won.push_back(id);

@@ -185,8 +185,8 @@ class WorkSharing {
   void bid(const std::string& id, Candidate& candidate, std::uint32_t round);
   /// How long after its bid an election waits for the word of every active peer.
   [[nodiscard]] Clock::duration word_wait() const;
-  /// The active peers with no word (ClaimBook::heard_from) for the job in `round`.
-  [[nodiscard]] std::vector<std::string> unheard_peers(const std::string& id, std::uint32_t round) const;
+  /// An active peer with no word (ClaimBook::heard_from) for the job in `round`, if any.
+  [[nodiscard]] std::optional<std::string> unheard_peer(const std::string& id, std::uint32_t round) const;
   /// 1000 × (queued + running + bidding to run) / workers.
   [[nodiscard]] std::int64_t load_milli() const;
 

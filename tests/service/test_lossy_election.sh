@@ -5,11 +5,11 @@
 # other server only after a retransmission: 100 ms (a heartbeat) or more, often more than
 # claim_settle_s (0.3 s). Every request is one that both servers reject (settings.dt_s = -1),
 # each bids with rejecting_load, and the election must elect one of them to say so. Before the
-# servers waited for each other's bid (work_sharing.cpp, decide), a server whose peer's bid was
-# late decided alone, and both rejected the same request (the bus fuzzer on CI, stop 21: the
-# "answered by two servers" check). $WINNOW_LOSSY_PERMILLE (default 400), $WINNOW_LOSSY_JOBS
-# (default 40) and $WINNOW_LOSSY_ROUNDS (default 3: a stall that splits verdicts comes about one
-# round in two without the wait, and all three rounds passed 2 % of the time) choose the run.
+# servers waited for each other's bid (WorkSharing::elect, word_wait), a server whose peer's bid
+# was late decided alone, and both rejected the same request (the bus fuzzer on CI, stop 21: the
+# "answered by two servers" check); with these defaults 3 of 5 runs failed then (15–46 of the
+# 120 requests rejected by both). $WINNOW_LOSSY_PERMILLE (default 400), $WINNOW_LOSSY_JOBS
+# (default 40) and $WINNOW_LOSSY_ROUNDS (default 3) choose the run.
 source "$(dirname "$0")/common.sh"
 permille=${WINNOW_LOSSY_PERMILLE:-400}
 jobs=${WINNOW_LOSSY_JOBS:-40}
@@ -23,12 +23,7 @@ wait_peers s1 s2
 rounds=${WINNOW_LOSSY_ROUNDS:-3}
 twice=0
 for ((r = 1; r <= rounds; r++)); do
-  python3 - "$tiny" "$jobs" "lossy-$r" >"$work/lines-$r.jsonl" <<'PY2'
-import json, sys
-doc = json.load(open(sys.argv[1]))
-for i in range(1, int(sys.argv[2]) + 1):
-    print(json.dumps(dict(doc, job_id=f"{sys.argv[3]}-{i}", settings=dict(doc["settings"], dt_s=-1))))
-PY2
+  job_lines "lossy-$r" "$jobs" | jq -c '.settings.dt_s = -1' >"$work/lines-$r.jsonl"
   client --timeout 120 eval --parallel 0 <"$work/lines-$r.jsonl" >"$work/results-$r.jsonl" || true
   answered=$(jq -s 'length' "$work/results-$r.jsonl")
   ((answered == jobs)) || fail "round $r: eval answered $answered of $jobs lines"
