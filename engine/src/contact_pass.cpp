@@ -571,7 +571,7 @@ void compute_forces_team(SimulationState& s, double t_force, double history_dt) 
           // and keep only their own damping) like a kernel's torque.
           const double torque = st.spin_torque[node];
           const double cap = lambda * std::abs(torque);
-          const double rest_torque = -((m.spin_inertia * inv_dt) * st.spin[node] + torque);
+          const double rest_torque = -((m.spin_inertia * inv_dt) * st.spin_rate[node] + torque);
           if (j + 1 < m.node_count) st.spin_torque[node] = torque + std::clamp(rest_torque, -cap, cap);
         }
       }

@@ -48,7 +48,8 @@ void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
       st.x[j] += dt_step * st.v[j];
       max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
     }
-    advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first]}, dt_step, scratch);
+    advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first], &st.spin_rate[first]}, dt_step,
+                        scratch);
     for (std::uint32_t j = 0; j + 1 < m.node_count; ++j) {
       const double w = st.spin[first + j];
       bad |= !(m.radius_m * m.radius_m * w * w <= limit2);

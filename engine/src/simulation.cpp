@@ -311,7 +311,7 @@ void Simulation::set_node_velocity(std::size_t node, const Vec3& velocity_m_per_
 
 void Simulation::set_segment_spin(std::size_t node, double spin_rad_per_s) {
   StrawStore& st = m_state->straws;
-  if (st.spin_inv_inertia.at(node) > 0.0) st.spin[node] = spin_rad_per_s;
+  if (st.spin_inv_inertia.at(node) > 0.0) st.spin[node] = st.spin_rate[node] = spin_rad_per_s;
 }
 
 void Simulation::clamp_straw_end(std::size_t straw, bool last_end) {

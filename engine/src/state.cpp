@@ -8,7 +8,8 @@
 //     the position at the last list build (the skin trigger measures from it), the wall and bar
 //     slots (key, shear; rolling);
 //   per straw: its id; per node: x, v, force, external force, position at the last build, fixed,
-//     the segment spin, its torque of the last pass, the joint twist; per segment: the wall and
+//     the segment spin, its torque of the last pass, the joint twist, the spin the last drift
+//     turned the segment with (a force pass between steps, add_straws, reads it); per segment: the wall and
 //     bar slots;
 //   the pair lists as built, with their histories (pair_lists.hpp, PairLists::save).
 // What is not saved is constant for a body (mass, radius, material, the straw models) or
@@ -77,7 +78,7 @@ void node_motion(Straws& st, Visit&& visit) {
   visit("engine.nodes.x", st.x), visit("engine.nodes.v", st.v), visit("engine.nodes.force", st.force);
   visit("engine.nodes.external", st.external), visit("engine.nodes.x_at_build", st.x_at_build);
   visit("engine.nodes.spin", st.spin), visit("engine.nodes.spin_torque", st.spin_torque);
-  visit("engine.nodes.twist", st.twist);
+  visit("engine.nodes.twist", st.twist), visit("engine.nodes.spin_rate", st.spin_rate);
 }
 
 // One motion array into the record (a Vec3 array as 3 columns) and back, finite, `rows` rows.

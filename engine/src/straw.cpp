@@ -195,8 +195,12 @@ void add_straw_internal_forces(const StrawModel& s, const StrawState& state, Vec
 void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, double dt, std::vector<double>& scratch) {
   const std::uint32_t n = s.node_count;
   const double k = s.torsion_stiffness;
-  if (n < 2 || !(k > 0.0)) return;  // without torsion the spins are free and nothing twists
+  if (n < 2) return;
   const std::uint32_t segs = n - 1;
+  if (!(k > 0.0)) {  // without torsion the spins are free and nothing twists
+    std::copy(state.spin, state.spin + segs, state.rate);
+    return;
+  }
   const Vec3* x = state.x;
   const Vec3* v = state.v;
   double* spin = state.spin;
@@ -262,6 +266,7 @@ void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, doubl
   double* turn = diag;
   for (std::uint32_t i = 0; i < segs; ++i) {
     turn[i] = dt * 0.5 * (spin[i] + rhs[i]);
+    state.rate[i] = 0.5 * (spin[i] + rhs[i]);
     spin[i] = rhs[i];
   }
   if (s.clamped_start) twist[0] += turn[0];

@@ -32,6 +32,9 @@ class StrawStore {
   std::vector<double> spin_torque;       ///< total torque about the axis of the last force pass [N m]
   std::vector<double> spin_inv_inertia;  ///< 1 / I_s [1/(kg m²)]
   std::vector<double> twist;             ///< τ of the joint at this node (node 0, last: the clamps') [rad]
+  /// The spin the segment turned with in the last drift, Δφ/dt (advance_straw_spins): what its
+  /// contacts see (segment_angular_velocity), as they see the nodes' drift velocities [rad/s].
+  std::vector<double> spin_rate;
   // Per segment, derived by index_segments() (segments of a straw are contiguous too).
   std::vector<std::uint32_t> seg_node;   ///< first node of the segment
   std::vector<std::uint32_t> seg_straw;  ///< index of its straw
@@ -78,13 +81,14 @@ class StrawStore {
     const std::uint32_t a = seg_local[g], b = seg_local[h];
     return (a > b ? a - b : b - a) <= 1;
   }
-  /// The segment's angular velocity ω = ω_chord + ω_s û (straw.hpp), with its axis d = x_1 − x_0.
+  /// The segment's angular velocity ω = ω_chord + ω_s û (straw.hpp), with its axis d = x_1 − x_0,
+  /// over the last drift (ω_s: spin_rate).
   [[nodiscard]] Vec3 segment_angular_velocity(std::uint32_t seg, const Vec3& d) const {
     const std::uint32_t a = seg_node[seg];
     const double d2 = d.squaredNorm();
     if (!(d2 > 0.0)) return Vec3::Zero();
     const double inv_len = 1.0 / std::sqrt(d2);
-    return (inv_len * inv_len) * d.cross(v[a + 1] - v[a]) + (spin[a] * inv_len) * d;
+    return (inv_len * inv_len) * d.cross(v[a + 1] - v[a]) + (spin_rate[a] * inv_len) * d;
   }
   [[nodiscard]] Vec3 segment_midpoint(std::uint32_t seg) const {
     const std::uint32_t a = seg_node[seg];
@@ -109,7 +113,7 @@ class StrawStore {
   static void walk_nodes(Self& s, F&& visit) {
     visit(s.x), visit(s.v), visit(s.force), visit(s.external), visit(s.x_at_build), visit(s.node_mass_kg);
     visit(s.node_inv_mass), visit(s.fixed), visit(s.spin), visit(s.spin_torque), visit(s.spin_inv_inertia);
-    visit(s.twist);
+    visit(s.twist), visit(s.spin_rate);
   }
   void remember_template(const StrawProperties& p, double rest_length_m);
   /// Rebuilds the segment arrays from the straws; wall/bar histories follow their segment key.

@@ -7,6 +7,7 @@ set(_winnow_engine_tests
   neighbour_test
   straw_test
   straw_spin_test
+  straw_stack_test
   grating_test
   straw_support_test
   straw_joint_test

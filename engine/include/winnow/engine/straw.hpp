@@ -96,6 +96,13 @@
 //            against the axial spring's 16.5 µs, and about twice the run time. The rule keeps
 //            the springs' energy exactly for a frozen axis and runs the first torsional mode at
 //            tan(ω dt/2) = ω_c dt/2 (0.2 % slow at ω_c dt = 0.16).
+//            The contacts see the spin a segment turned with in the drift, Δφ/dt = (ω + ω')/2
+//            (StrawStore::spin_rate), as they see the nodes' drift velocities: their tangential
+//            springs then stretch by what the surface moved. Taking the spin after the solve, ω',
+//            put the torsion's change of spin in that step into the springs ahead of the turn, a
+//            phase lead that fed energy into every loaded bed: a frictional stack of crossed
+//            straws without dampers gained energy (straw_stack_test) and a damped one 30 layers
+//            deep came to rest nowhere (issue 9's closing note, session 23).
 //   gyro     per segment: the spin's angular momentum I_s ω_s û turns with the axis; the spin
 //            torque pays for I_s ω̇_s û, and the rest, I_s ω_s u̇, is taken from the rotation across
 //            the axis as the node couple of −I_s ω_s u̇ (⟂ ω_chord: it does no work). Without it
@@ -191,11 +198,13 @@ struct StrawSpinState {
   const Vec3* v;  ///< the velocities the nodes drifted with
   double* spin;   ///< ω_s [rad/s]
   double* twist;  ///< τ of each joint [rad]
+  double* rate;   ///< out: the spin each segment turned with over dt, Δφ/dt [rad/s]
 };
 
 /// After the nodes have drifted to x with v over dt: adds the twist the motion gave each joint,
 /// and takes the spins through the torsion springs over dt (implicit midpoint, so torsion sets
-/// no time step) with the twist they turn. Nothing to do without torsion. `scratch`: work space.
+/// no time step) with the twist they turn; `rate` gets each segment's turn over dt (the mean of
+/// its spin before and after; the spin itself without torsion). `scratch`: work space.
 void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, double dt, std::vector<double>& scratch);
 
 /// Elastic energy stored in one straw's axial, bending and torsion springs [J] (twist: its joints'
