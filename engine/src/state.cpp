@@ -9,8 +9,8 @@
 //     slots (key, shear; rolling);
 //   per straw: its id; per node: x, v, force, external force, position at the last build, fixed,
 //     the segment spin, its torque of the last pass, the joint twist, the spin the last drift
-//     turned the segment with (a force pass between steps, add_straws, reads it); per segment: the wall and
-//     bar slots;
+//     turned the segment with (a force pass between steps, add_straws, reads it); per segment:
+//     the wall and bar slots;
 //   the pair lists as built, with their histories (pair_lists.hpp, PairLists::save).
 // What is not saved is constant for a body (mass, radius, material, the straw models) or
 // rewritten before it is read in every step (per-pair force slots, contact findings, segment

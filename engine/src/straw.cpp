@@ -265,8 +265,8 @@ void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, doubl
   for (std::uint32_t i = segs - 1; i-- > 0;) rhs[i] -= sup[i] * rhs[i + 1];
   double* turn = diag;
   for (std::uint32_t i = 0; i < segs; ++i) {
-    turn[i] = dt * 0.5 * (spin[i] + rhs[i]);
     state.rate[i] = 0.5 * (spin[i] + rhs[i]);
+    turn[i] = dt * state.rate[i];
     spin[i] = rhs[i];
   }
   if (s.clamped_start) twist[0] += turn[0];

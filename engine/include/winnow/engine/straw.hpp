@@ -102,7 +102,7 @@
 //            put the torsion's change of spin in that step into the springs ahead of the turn, a
 //            phase lead that fed energy into every loaded bed: a frictional stack of crossed
 //            straws without dampers gained energy (straw_stack_test) and a damped one 30 layers
-//            deep came to rest nowhere (issue 9's closing note, session 23).
+//            deep never came to rest (issue 9's closing note, session 23).
 //   gyro     per segment: the spin's angular momentum I_s ω_s û turns with the axis; the spin
 //            torque pays for I_s ω̇_s û, and the rest, I_s ω_s u̇, is taken from the rotation across
 //            the axis as the node couple of −I_s ω_s u̇ (⟂ ω_chord: it does no work). Without it
