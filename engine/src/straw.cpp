@@ -237,7 +237,7 @@ void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, doubl
   //    keeps the springs' energy for a frozen axis; the spins' contact torques are kicked around
   //    it like every other force. Then τ = τ₀ + D Δφ.
   scratch.resize(3 * static_cast<std::size_t>(segs));
-  double* diag = scratch.data();            // B_ii, then Δφ
+  double* diag = scratch.data();            // B_ii
   double* sup = scratch.data() + segs;      // Thomas' c′
   double* rhs = scratch.data() + 2 * segs;  // Thomas' d′, then ω'
   const double inertia = s.spin_inertia;
@@ -263,15 +263,14 @@ void advance_straw_spins(const StrawModel& s, const StrawSpinState& state, doubl
     rhs[i] = (rhs[i] + q * rhs[i - 1]) / pivot;
   }
   for (std::uint32_t i = segs - 1; i-- > 0;) rhs[i] -= sup[i] * rhs[i + 1];
-  double* turn = diag;
+  double* rate = state.rate;  // each segment turns by Δφ = dt · rate
   for (std::uint32_t i = 0; i < segs; ++i) {
-    state.rate[i] = 0.5 * (spin[i] + rhs[i]);
-    turn[i] = dt * state.rate[i];
+    rate[i] = 0.5 * (spin[i] + rhs[i]);
     spin[i] = rhs[i];
   }
-  if (s.clamped_start) twist[0] += turn[0];
-  for (std::uint32_t j = 1; j < segs; ++j) twist[j] += turn[j] - turn[j - 1];
-  if (s.clamped_end) twist[segs] -= turn[segs - 1];
+  if (s.clamped_start) twist[0] += dt * rate[0];
+  for (std::uint32_t j = 1; j < segs; ++j) twist[j] += dt * rate[j] - dt * rate[j - 1];
+  if (s.clamped_end) twist[segs] -= dt * rate[segs - 1];
 }
 
 double straw_internal_energy_j(const StrawModel& s, const Vec3* x, const double* twist) {

@@ -18,25 +18,17 @@
 namespace winnow::engine {
 namespace {
 
-struct Stack {
-  SimulationConfig config;
-  double dt = 0.0;
-};
-
-Stack undamped_stack(int layers) {
+SimulationConfig undamped_stack(int layers) {
   const experiment::ExperimentConfig preset = *experiment::preset("default");
   const SimulationConfig scene = experiment::initial_scene(experiment::validate(preset).value());
-  Stack s;
-  s.dt = scene.integration.dt_s;
-  SimulationConfig& c = s.config;
-  c = test::empty_box(0.16);
+  SimulationConfig c = test::empty_box(0.16);
   c.box.height_m = 0.2;
   c.gravity_m_per_s2 = Vec3(0.0, 0.0, -9.81);
   c.contact = scene.contact;  // the experiment's materials and friction
   for (auto& row : c.contact.pairs) {
     for (auto& p : row) p.restitution = 1.0;
   }
-  c.integration.dt_s = s.dt;
+  c.integration.dt_s = scene.integration.dt_s;
   StrawProperties straw = experiment::straw_properties(preset.crop);
   straw.damping_ratio = 0.0;
   const double r = straw.outer_radius_m;
@@ -53,19 +45,20 @@ Stack undamped_stack(int layers) {
       }
     }
   }
-  return s;
+  return c;
 }
 
 TEST(StrawStack, UndampedFrictionalStackMakesNoEnergy) {
-  const Stack stack = undamped_stack(4);
-  ASSERT_GT(stack.config.straws.front().properties.shear_modulus_pa, 0.0) << "the stack needs torsion";
-  Simulation sim(stack.config);
+  const SimulationConfig stack = undamped_stack(4);
+  ASSERT_GT(stack.straws.front().properties.shear_modulus_pa, 0.0) << "the stack needs torsion";
+  const double dt = stack.integration.dt_s;
+  Simulation sim(stack);
   const double e0 = sim.kinetic_energy_j() + sim.potential_energy_j();
-  const int per_sample = static_cast<int>(0.01 / stack.dt + 0.5);
+  const int per_sample = static_cast<int>(0.01 / dt + 0.5);
   double highest = e0;
   double lowest = e0;
   for (int sample = 0; sample < 30; ++sample) {
-    for (int n = 0; n < per_sample; ++n) sim.step(stack.dt);
+    for (int n = 0; n < per_sample; ++n) sim.step(dt);
     const double e = sim.kinetic_energy_j() + sim.potential_energy_j();
     highest = std::max(highest, e);
     lowest = std::min(lowest, e);
