@@ -139,7 +139,10 @@ void add_straw_internal_forces(const StrawModel& s, const StrawState& state, Vec
     // The spin's angular momentum I_s ω_s û turns with the axis: d/dt = I_s ω_s u̇ + I_s ω̇_s û.
     // The spin torque pays the second part; the first is taken from the rotation across the
     // axis, as the couple M = −I_s ω_s u̇ on the nodes, (M × d)/|d|² (gyroscopic: ⟂ ω_chord, it
-    // does no work). Added with the axial force: one update of each node.
+    // does no work, whichever ω_s it takes). It takes the spin after the solve, not the rate
+    // Δφ/dt the contacts read: with the rate, straw_spin_test (d) drifts by 2.8e-6 of |L|
+    // instead of 1.9e-6 (both O(dt)), the energy the same to 3 digits. Added with the axial
+    // force: one update of each node.
     const Vec3 on_start = fa * u - ((-s.spin_inertia * state.spin[i]) * inv_len) * w.cross(u);
     f[i] += on_start;
     f[i + 1] -= on_start;
