@@ -72,7 +72,10 @@ MODELS = ("local", "restitution")
 AMPLITUDE = 0.02         # m
 FREQUENCY = 5.0          # Hz  (peak box acceleration A (2 pi f)^2 = 2.0 g, peak speed 0.63 m/s)
 RAMP_PERIODS = 1.0       # raised-cosine amplitude ramp at the start of agitation
-SETTLE_CAP = 0.5         # s, settling ends when KE per straw node < SETTLE_KE, or at this cap
+SETTLE_CAP = 2.0         # s, settling ends when KE per straw node < SETTLE_KE, or at this cap
+                         # (0.5 s until session 24: 6 of winnow's 15 restitution beds reached it;
+                         # they settle in 0.77-0.84 s. Every local and Yade run settles before
+                         # 0.5 s, so for them the cap changes nothing)
 SETTLE_KE = 1.0e-10      # J per body
 AGITATION = 0.5          # s before the kernels are released (ramp included)
 DURATION = 2.5           # s after release
