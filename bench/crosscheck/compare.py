@@ -14,7 +14,9 @@ t_0.5 is read off the raw curve (first sample with S >= 0.5, linear between samp
 that never reaches 0.5 counts as > its duration and makes the interval open.
 Where RESULTS_DIR/winnow-restitution/ exists (run.sh with MODEL=restitution), a second table sets
 the dissipation models side by side per density: Yade and winnow with local damping, winnow with
-its default restitution model, and the ratio restitution / local of winnow's seed means.
+its default restitution model, and the ratio restitution / local of winnow's seed means. Where
+RESULTS_DIR/winnow-round-bars/ exists (run.sh with BARS=round), a third sets Yade beside winnow
+with square and with round bars, and the ratio winnow round / Yade.
 """
 import csv
 import glob
@@ -109,34 +111,33 @@ def summarize(rs):
             stats([crossing(c, 0.5) for c, _, _, _ in rs]), [p for _, p, _, _ in rs])
 
 
-def model_table(data, densities):
-    """The dissipation models side by side (issue 9, "Which answer is right")."""
-    local = 'local λ = %g' % scene.LAMBDA
-    label = {'yade': 'Yade, ' + local, 'winnow': 'winnow, ' + local,
-             'winnow-restitution': 'winnow, restitution (default)'}
-    print('| straws | code, dissipation | seeds | S(1 s) | S(2 s) | t_0.5 [s] | straws passed (per seed) |')
+def side_by_side(data, densities, label, heading, ratio):
+    """Runs of several folders (label: folder -> row label) per density, and the ratio of two of
+    them (ratio: (numerator folder, denominator folder, column heading)) of the seed means."""
+    print('| straws | code, %s | seeds | S(1 s) | S(2 s) | t_0.5 [s] | straws passed (per seed) |' % heading)
     print('|---:|---|---:|---|---|---|---|')
     ratios = []
     for n in densities:
         got = {}
         for code in label:
-            rs = [v for (nn, _), v in sorted(data[code].items()) if nn == n]
+            rs = [v for (nn, _), v in sorted(data.get(code, {}).items()) if nn == n]
             if rs:
                 got[code] = summarize(rs)
                 s1, s2, t5, passed = got[code]
                 print('| %d | %s | %d | %s | %s | %s | %s |' % (
                     n, label[code], len(rs), fmt(*s1[:2]), fmt(*s2[:2]), fmt(*t5[:2], digits=2),
                     ', '.join(str(p) for p in passed)))
-        if 'winnow' in got and 'winnow-restitution' in got:
+        top, bottom, _ = ratio
+        if top in got and bottom in got:
             parts = []
             for k, name in enumerate(('S(1 s)', 'S(2 s)', 't_0.5')):
-                e, l = got['winnow-restitution'][k][0], got['winnow'][k][0]
+                e, l = got[top][k][0], got[bottom][k][0]
                 parts.append('%s %s' % (name, '%.2f' % (e / l) if e and l else 'n/a'))
             ratios.append('| %d | %s |' % (n, ' · '.join(parts)))
     print()
     print('Seed means ± 95 % interval (Student t over the seeds).')
     print()
-    print('| straws | winnow restitution / winnow local (seed means) |')
+    print('| straws | %s (seed means) |' % ratio[2])
     print('|---:|---|')
     print('\n'.join(ratios))
 
@@ -145,7 +146,7 @@ def main():
     if len(sys.argv) != 2:
         sys.exit('usage: compare.py RESULTS_DIR')
     folder = sys.argv[1]
-    data = {code: runs(folder, code) for code in ('yade', 'winnow', 'winnow-restitution')}
+    data = {code: runs(folder, code) for code in ('yade', 'winnow', 'winnow-restitution', 'winnow-round-bars')}
     densities = sorted({n for code in data for (n, _) in data[code]})
     rows, summary = [], {}
     for n in densities:
@@ -202,7 +203,18 @@ def main():
             ', '.join('%s %g' % (k.replace('_', '–'), v) for k, v in scene.RESTITUTION.items()),
             scene.STRAW_DAMPING_RATIO))
         print()
-        model_table(data, densities)
+        local = 'local λ = %g' % scene.LAMBDA
+        side_by_side(data, densities, {'yade': 'Yade, ' + local, 'winnow': 'winnow, ' + local,
+                                       'winnow-restitution': 'winnow, restitution (default)'},
+                     'dissipation', ('winnow-restitution', 'winnow', 'winnow restitution / winnow local'))
+    if data['winnow-round-bars']:
+        print()
+        print('**Bar shape** (the winnow side with `BARS=round`: round bars of the same diameter, as')
+        print("Yade's, instead of square ones; local damping in both codes):")
+        print()
+        side_by_side(data, densities, {'yade': 'Yade, round bars', 'winnow': 'winnow, square bars',
+                                       'winnow-round-bars': 'winnow, round bars'},
+                     'bars', ('winnow-round-bars', 'yade', 'winnow round bars / Yade'))
 
 
 if __name__ == '__main__':

@@ -13,7 +13,8 @@
 # build/release --target winnow-run) and, for the Yade side, Debian's yade (apt-get install -y yade).
 # Env: DENSITIES / SEEDS override scene.py's lists (e.g. SEEDS="1 2 3 4 5"); MODEL=restitution
 # runs the winnow side under winnow's default dissipation model instead of the local damping the
-# codes share (scene.py), into RESULTS_DIR/winnow-restitution/; the CROSSCHECK_* variables of
+# codes share (scene.py), into RESULTS_DIR/winnow-restitution/; BARS=round gives winnow round bars
+# (Yade's shape; default square) into RESULTS_DIR/winnow-round-bars/; the CROSSCHECK_* variables of
 # yade_separation.py reach the Yade runs (diagnostics, README).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -25,7 +26,8 @@ winnow_run=${WINNOW_RUN:-$root/build/release/runner/winnow-run}
 densities=${DENSITIES:-$(python3 -c "import sys; sys.path.insert(0, '$here'); import scene; print(*scene.DENSITIES)")}
 seeds=${SEEDS:-$(python3 -c "import sys; sys.path.insert(0, '$here'); import scene; print(*scene.SEEDS)")}
 model=${MODEL:-local}
-winnow_dir=$out/winnow$([[ $model == local ]] || echo "-$model")
+bars=${BARS:-square}
+winnow_dir=$out/winnow$([[ $model == local ]] || echo "-$model")$([[ $bars == square ]] || echo "-$bars-bars")
 export OMP_WAIT_POLICY=passive
 
 run_winnow() {
@@ -35,8 +37,8 @@ run_winnow() {
     for s in $seeds; do
       local base=$winnow_dir/n${n}_s${s}
       [[ -s $base.jsonl ]] && { echo "winnow ($model) n=$n seed=$s: done already"; continue; }
-      python3 "$here/scene.py" winnow "$n" "$s" "$model" > "$base.json"
-      echo "winnow ($model) n=$n seed=$s  [$(date +%T), load $(cut -d' ' -f1-3 /proc/loadavg)]"
+      python3 "$here/scene.py" winnow "$n" "$s" "$model" "$bars" > "$base.json"
+      echo "winnow ($model, $bars bars) n=$n seed=$s  [$(date +%T), load $(cut -d' ' -f1-3 /proc/loadavg)]"
       nice -n 10 "$winnow_run" -q -t 1 "$base.json" -o "$base.jsonl"
     done
   done

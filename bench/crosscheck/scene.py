@@ -67,6 +67,7 @@ RESTITUTION = {
 }
 STRAW_DAMPING_RATIO = 0.2
 MODELS = ("local", "restitution")
+BARS = ("square", "round")  # winnow's bar cross-section (settings.bar_shape); Yade's bars are round
 
 # ---- sequence ------------------------------------------------------------------------------------
 AMPLITUDE = 0.02         # m
@@ -115,10 +116,13 @@ def box_motion(tau):
     return z, v, a
 
 
-def winnow_config(straws, seed, model="local"):
-    """The winnow experiment JSON of one run under the dissipation model `model` (MODELS)."""
+def winnow_config(straws, seed, model="local", bars="square"):
+    """The winnow experiment JSON of one run under the dissipation model `model` (MODELS), with
+    grating bars of cross-section `bars` (BARS)."""
     if model not in MODELS:
         raise ValueError("model %r: expected one of %s" % (model, ", ".join(MODELS)))
+    if bars not in BARS:
+        raise ValueError("bars %r: expected one of %s" % (bars, ", ".join(BARS)))
     f = FRICTION
     local = model == "local"
     e = {k: 1.0 if local else v for k, v in RESTITUTION.items()}
@@ -140,7 +144,7 @@ def winnow_config(straws, seed, model="local"):
     }
     settings = {
         "box_length_x_m": BOX_L, "box_length_y_m": BOX_L, "box_height_m": BOX_H, "lateral": "walls",
-        "aperture_m": APERTURE, "bar_width_m": BAR_W,
+        "aperture_m": APERTURE, "bar_width_m": BAR_W, "bar_shape": bars,
         "amplitude_m": AMPLITUDE, "frequency_hz": FREQUENCY, "agitation_ramp_periods": RAMP_PERIODS,
         "straw_area_density_kg_per_m2": straw_area_density(straws),
         "grain_area_density_kg_per_m2": grain_area_density(),
@@ -158,8 +162,9 @@ def winnow_config(straws, seed, model="local"):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) in (4, 5) and sys.argv[1] == "winnow":
-        model = sys.argv[4] if len(sys.argv) == 5 else "local"
-        print(json.dumps(winnow_config(int(sys.argv[2]), int(sys.argv[3]), model), indent=2, sort_keys=True))
+    if len(sys.argv) in (4, 5, 6) and sys.argv[1] == "winnow":
+        model = sys.argv[4] if len(sys.argv) >= 5 else "local"
+        bars = sys.argv[5] if len(sys.argv) == 6 else "square"
+        print(json.dumps(winnow_config(int(sys.argv[2]), int(sys.argv[3]), model, bars), indent=2, sort_keys=True))
     else:
-        sys.exit("usage: scene.py winnow STRAWS SEED [local|restitution]   (prints the winnow experiment JSON)")
+        sys.exit("usage: scene.py winnow STRAWS SEED [local|restitution [square|round]]   (prints the winnow experiment JSON)")

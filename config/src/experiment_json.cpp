@@ -112,6 +112,7 @@ struct FieldReader {
   }
   static std::string allowed_names(experiment::SpreadKind) { return "one of \"none\", \"uniform\", \"normal\""; }
   static std::string allowed_names(engine::LateralBoundary) { return "one of \"walls\", \"periodic\""; }
+  static std::string allowed_names(engine::BarShape) { return "one of \"square\", \"round\""; }
   static std::string allowed_names(engine::NormalModel) { return "one of \"hertz\", \"linear\""; }
   static std::string allowed_names(engine::DampingModel) { return "one of \"restitution\", \"local\""; }
   static std::string allowed_names(experiment::FillMethod) { return "one of \"layers\", \"tapped\""; }

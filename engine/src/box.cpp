@@ -23,6 +23,7 @@ std::string periodic_side_mismatch(double length_m, double pitch_m) {
 
 Box::Box(const BoxSettings& settings) : m_settings(settings) {
   m_bar_width = settings.grating.bar_width_m;
+  m_round_bars = settings.grating.bar_shape == BarShape::round;
   m_pitch = settings.grating.aperture_m + settings.grating.bar_width_m;
   m_k_max_x = static_cast<long>(std::floor(settings.length_x_m / m_pitch + 1e-9));
   m_k_max_y = static_cast<long>(std::floor(settings.length_y_m / m_pitch + 1e-9));

@@ -58,6 +58,12 @@ bool from_string(std::string_view name, engine::LateralBoundary& out) {
   }
   return false;
 }
+bool from_string(std::string_view name, engine::BarShape& out) {
+  for (auto k : {engine::BarShape::square, engine::BarShape::round}) {
+    if (name == to_string(k)) return out = k, true;
+  }
+  return false;
+}
 bool from_string(std::string_view name, engine::NormalModel& out) {
   for (auto k : {engine::NormalModel::hertz, engine::NormalModel::linear}) {
     if (name == to_string(k)) return out = k, true;
@@ -169,7 +175,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   const auto& s = config.settings;
   const double dt = sim_config.integration.dt_s;
   const PhaseUnits units = phase_units(s, dt);
-  const double end_on_tilt = end_on_max_tilt_rad(s.aperture_m, s.bar_width_m, config.crop.straw_radius_m);
+  const double end_on_tilt = end_on_max_tilt_rad(s.aperture_m, s.bar_width_m, config.crop.straw_radius_m, s.bar_shape);
   std::vector<double> snapshot_times = s.snapshot_times_s;
   std::sort(snapshot_times.begin(), snapshot_times.end());
 

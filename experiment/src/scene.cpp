@@ -64,6 +64,7 @@ engine::SimulationConfig base_simulation(const ExperimentConfig& config) {
   sim.box.grating.enabled = true;
   sim.box.grating.aperture_m = s.aperture_m;
   sim.box.grating.bar_width_m = s.bar_width_m;
+  sim.box.grating.bar_shape = s.bar_shape;
   sim.box.oscillation.amplitude_m = s.amplitude_m;
   sim.box.oscillation.frequency_hz = s.frequency_hz;
   sim.box.oscillation.enabled = false;  // still while filling and settling

@@ -5,10 +5,12 @@
 
 namespace winnow::experiment {
 
-double end_on_max_tilt_rad(double aperture_m, double bar_width_m, double straw_radius_m) {
-  // a cos θ − w sin θ = √(a² + w²) cos(θ + arctan(w/a)) = 2R (straw_pass.hpp).
-  const double reach = std::hypot(aperture_m, bar_width_m);
+double end_on_max_tilt_rad(double aperture_m, double bar_width_m, double straw_radius_m, engine::BarShape bar_shape) {
   if (2.0 * straw_radius_m >= aperture_m) return 0.0;
+  // Round rods: (a + w)/2 · cos θ = w/2 + R (straw_pass.hpp).
+  if (bar_shape == engine::BarShape::round) return std::acos((bar_width_m + 2.0 * straw_radius_m) / (aperture_m + bar_width_m));
+  // a cos θ − w sin θ = √(a² + w²) cos(θ + arctan(w/a)) = 2R.
+  const double reach = std::hypot(aperture_m, bar_width_m);
   return std::acos(2.0 * straw_radius_m / reach) - std::atan2(bar_width_m, aperture_m);
 }
 

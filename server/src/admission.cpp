@@ -78,6 +78,7 @@ Verdict Admission::check(const msg::JobRequest& request, const std::string& writ
       {"crop_set_id", msg::text(request.crop_set_id)},
       {"crop.grain_radius_spread", request.crop.grain_radius_spread ? msg::text(request.crop.grain_radius_spread) : ""},
       {"settings.lateral", request.settings.lateral ? msg::text(request.settings.lateral) : ""},
+      {"settings.bar_shape", request.settings.bar_shape ? msg::text(request.settings.bar_shape) : ""},
       {"settings.normal_model", request.settings.normal_model ? msg::text(request.settings.normal_model) : ""},
       {"settings.damping_model", request.settings.damping_model ? msg::text(request.settings.damping_model) : ""},
       {"settings.fill_method", request.settings.fill_method ? msg::text(request.settings.fill_method) : ""},

@@ -1,10 +1,16 @@
 // SPDX-License-Identifier: MIT
 // The grating: a sphere smaller than the aperture falls through and is reported; a larger one
-// rests on the bars. Straw that falls through is reported too. Plus the box's motion.
+// rests on the bars. Straw that falls through is reported too. Round bars (a grate of rods):
+// their contacts against the circle's geometry, and what a round crest does that a flat top does
+// not. Plus the box's motion.
 #include "scenes.hpp"
+#include "winnow/engine/contact_geometry.hpp"
 #include "winnow/experiment/experiment.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
 
 namespace winnow::engine {
 namespace {
@@ -82,6 +88,161 @@ TEST(Grating, LyingStrawRestsOnTheBars) {
   while (sim.time_s() < 0.3) sim.step(sim.dt_s(), &rec);
   EXPECT_TRUE(rec.passed.empty());
   // Resting across the bars: node heights ≈ R above the bar tops (sagging between bars is tiny).
+  for (const Vec3& x : sim.straw_node_positions()) EXPECT_NEAR(x.z(), 0.002, 2e-4);
+}
+
+// ---------------------------------------------------------------- round bars
+
+SimulationConfig round_grating_box() {
+  SimulationConfig c = grating_box();
+  c.box.grating.bar_shape = BarShape::round;
+  return c;
+}
+
+TEST(RoundBars, ABallTouchesTheCircle) {
+  // A round bar along y at x = 0.045 (diameter 3 mm, crest at z = 0, axis at z = −1.5 mm) and a
+  // 2 mm ball at angle φ from the crest, `gap` from the surface: the overlap is −gap and the
+  // normal radial, at every angle (a square bar's top would give the normal +z over its width).
+  const double w = 0.003, r = 0.002;
+  const Bar bar{1, 0.045, 0.0, w, true};
+  const Vec3 axis(0.045, 0.03, -0.5 * w);
+  for (double phi : {0.0, 0.3, -0.7, 1.2, 1.5707963, 2.5, -3.0}) {
+    const Vec3 n(std::sin(phi), 0.0, std::cos(phi));
+    for (double gap : {-2e-4, -1e-6, 1e-6}) {
+      const auto g = sphere_bar_contact(axis + (0.5 * w + r + gap) * n, r, bar);
+      if (gap > 0.0) {
+        EXPECT_FALSE(g.has_value()) << phi;
+        continue;
+      }
+      ASSERT_TRUE(g.has_value()) << phi;
+      EXPECT_NEAR(g->overlap, -gap, 1e-15) << phi;
+      EXPECT_LT((g->normal - n).norm(), 1e-12) << phi;
+    }
+  }
+}
+
+TEST(RoundBars, ASegmentIsPushedAsACapsuleOnTheRod) {
+  // 2 000 random segments (18.75 mm, the default straw's, R = 2 mm) near a round bar along x:
+  // the deepest overlap the contacts carry, F(δ_max) = F(δ_c) + F(max δ_end) (contact_geometry.hpp,
+  // p = 3/2), against R + w/2 − the distance from the segment to the rod's axis, computed as
+  // that of two capsules (segment_closest_points, with the axis a 1 m segment); each end's
+  // contact against its own distance from the axis. Rounding only: 1e-12 m.
+  const double w = 0.003, R = 0.002, l = 0.01875, p = 1.5;
+  const Bar bar{0, 0.03, 0.0, w, true};
+  const Vec3 a0(-0.5, 0.03, -0.5 * w), a1(0.5, 0.03, -0.5 * w);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int crossing = 0, ends = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 mid(0.01 * u(rng), 0.03 + 0.006 * u(rng), 0.001 + 0.002 * u(rng));
+    const Vec3 d = Vec3(u(rng), u(rng), 0.5 * u(rng)).normalized();
+    const Vec3 p0 = mid - 0.5 * l * d, p1 = mid + 0.5 * l * d;
+    const SegmentClosestPoints cp = segment_closest_points(p0, p1 - p0, a0, a1 - a0);
+    const double dist = (p0 + cp.s * (p1 - p0) - a0 - cp.t * (a1 - a0)).norm();
+    if (dist < 0.5 * w) continue;  // the axis inside the rod: not a contact the bed makes
+    const double expected = R + 0.5 * w - dist;
+    const SegmentBarContacts c = segment_bar_contacts(p0, p1, R, bar, p);
+    double deepest_end = 0.0;
+    for (int e = 0; e < 2; ++e) {
+      const Vec3& x = e == 0 ? p0 : p1;
+      const double end_overlap = R + 0.5 * w - std::hypot(x.y() - 0.03, x.z() + 0.5 * w);
+      if (end_overlap > 1e-12) {
+        ASSERT_TRUE(c.end[e].has_value()) << k;
+        EXPECT_NEAR(c.end[e]->overlap, end_overlap, 1e-12) << k;
+        deepest_end = std::max(deepest_end, c.end[e]->overlap);
+        ++ends;
+      } else if (end_overlap < -1e-12) {
+        EXPECT_FALSE(c.end[e].has_value()) << k;
+      }
+    }
+    const double carried = c.crossing ? std::pow(std::pow(c.crossing->overlap, p) + std::pow(deepest_end, p), 1.0 / p)
+                                      : deepest_end;
+    if (expected > 1e-12) {
+      EXPECT_NEAR(carried, expected, 1e-12) << k;
+      if (c.crossing) {
+        ++crossing;
+        // The normal: from the axis out through the segment's closest point.
+        const Vec3 q = p0 + cp.s * (p1 - p0) - (a0 + cp.t * (a1 - a0));
+        EXPECT_LT((c.crossing->normal - q.normalized()).norm(), 1e-9) << k;
+      }
+    } else if (expected < -1e-12) {
+      EXPECT_FALSE(c.crossing.has_value()) << k;
+      EXPECT_EQ(carried, 0.0) << k;
+    }
+  }
+  EXPECT_GT(crossing, 200);  // the draw did reach both kinds of contact
+  EXPECT_GT(ends, 100);
+}
+
+TEST(RoundBars, ABallOverAnApertureRestsOnTheFourRods) {
+  // As on square bars (above), but the ball rests on the four rods' curved sides: its centre
+  // then lies r + w/2 from each axis, p/2 away across and w/2 below the crest,
+  // z = √((r + w/2)² − (p/2)²) − w/2 (weight-borne overlap: microns, 2 % of that height).
+  SimulationConfig c = round_grating_box();
+  const double a = c.box.grating.aperture_m, w = c.box.grating.bar_width_m, pitch = a + w;
+  const double r = 0.58 * a;
+  c.spheres = {test::sphere({2.5 * pitch, 3.5 * pitch, 0.02}, Vec3::Zero(), r, 1e-4)};
+  Simulation sim(c);
+  Recorder rec;
+  for (int s = 0; s < 100000; ++s) sim.step(c.integration.dt_s, &rec);
+  EXPECT_TRUE(rec.passed.empty());
+  ASSERT_EQ(sim.sphere_count(), 1u);
+  const double z_rest = std::sqrt((r + 0.5 * w) * (r + 0.5 * w) - 0.25 * pitch * pitch) - 0.5 * w;
+  EXPECT_NEAR(sim.sphere_positions()[0].z(), z_rest, 0.02 * z_rest);
+  EXPECT_LT(sim.sphere_velocities()[0].norm(), 1e-3);
+}
+
+// A kernel (r = 2 mm) set down at rest on the bar along y at x = 3 p, 0.1 mm off its middle,
+// half-way between two x-bars; where it is after 0.3 s (or that it passed).
+struct OnTheBar {
+  bool passed = false;
+  Vec3 x = Vec3::Zero();
+  double speed = 0.0;
+};
+OnTheBar kernel_set_on_a_bar(BarShape shape) {
+  SimulationConfig c = grating_box();
+  c.box.grating.bar_shape = shape;
+  const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
+  const double r = 0.002;
+  c.spheres = {test::sphere({3.0 * pitch + 1e-4, 3.5 * pitch, r}, Vec3::Zero(), r, 4.5e-5)};
+  Simulation sim(c);
+  Recorder rec;
+  while (sim.time_s() < 0.3 && sim.sphere_count() > 0) sim.step(c.integration.dt_s, &rec);
+  OnTheBar out;
+  out.passed = !rec.passed.empty();
+  if (sim.sphere_count() > 0) {
+    out.x = sim.sphere_positions()[0];
+    out.speed = sim.sphere_velocities()[0].norm();
+  }
+  return out;
+}
+
+TEST(RoundBars, AKernelOffTheCrestRollsOffWhereASquareBarHoldsIt) {
+  // The cross-check's finding (bench/crosscheck/README.md, "Bar tops decide it"): kernels come to
+  // rest on flat bar tops and stay there, while round bars shed them. On the crest of a rod the
+  // kernel sits at an unstable equilibrium (its centre 3.5 mm from the axis: 0.1 mm grows as
+  // e^{λt}, λ = √(5 g / (7 · 3.5 mm)) = 45 /s rolling, so it is off in about 0.1 s) and falls
+  // into the 12 mm aperture beside it; on a 3 mm flat top the same kernel rests where it was put.
+  const OnTheBar round = kernel_set_on_a_bar(BarShape::round);
+  EXPECT_TRUE(round.passed);
+  const OnTheBar square = kernel_set_on_a_bar(BarShape::square);
+  const double pitch = GratingSettings{}.aperture_m + GratingSettings{}.bar_width_m;
+  EXPECT_FALSE(square.passed);
+  EXPECT_NEAR(square.x.x(), 3.0 * pitch + 1e-4, 1e-5);  // 10 µm: the settling of the contact
+  EXPECT_NEAR(square.x.z(), 0.002, 1e-5);
+  EXPECT_LT(square.speed, 1e-3);
+}
+
+TEST(RoundBars, LyingStrawRestsOnTheRods) {
+  SimulationConfig c = round_grating_box();
+  c.straws.push_back(test::straight_straw({0.02, 0.0337, 0.01}, Vec3(1, 0, 0), 0.06, 4));
+  c.integration.dt_s = 0.9 * 0.5 * critical_time_step_s(c);
+  Simulation sim(c);
+  Recorder rec;
+  while (sim.time_s() < 0.3) sim.step(sim.dt_s(), &rec);
+  EXPECT_TRUE(rec.passed.empty());
+  // Across the rods along y, on their crests: the axis R above z = 0 where it crosses one, and
+  // the nodes between them hardly lower (sagging over a 15 mm span is tiny).
   for (const Vec3& x : sim.straw_node_positions()) EXPECT_NEAR(x.z(), 0.002, 2e-4);
 }
 

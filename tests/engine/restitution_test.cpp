@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The restitution of every pair type at the time step the experiment chooses (issue 9, defect 4):
-// kernel–kernel, kernel–straw, straw–straw, kernel–bar, kernel–wall, straw–bar, straw–wall, with
+// kernel–kernel, kernel–straw, straw–straw, kernel–bar, kernel–wall, straw–bar, straw–wall (bars
+// square, and round: settings.bar_shape), with
 // the small and the default experiments' materials, restitutions and dt (initial_scene), at
 // impact speeds the experiment sees (the box moves at up to 1.1 m/s: 0.2, 1 and 3 m/s; a Hertz
 // contact shortens as t_c ∝ v^(−1/5)), on straw end nodes (half a segment's mass) and on segment
@@ -65,9 +66,11 @@ enum class Pair {
   straw_straw_middle,
   straw_straw_end,
   kernel_bar,
+  kernel_round_bar,
   kernel_wall,
   straw_bar_middle,
   straw_bar_end,
+  straw_round_bar_end,
   straw_wall_ends,
 };
 
@@ -79,9 +82,11 @@ const char* name(Pair p) {
     case Pair::straw_straw_middle: return "straw_straw_middle";
     case Pair::straw_straw_end: return "straw_straw_end";
     case Pair::kernel_bar: return "kernel_bar";
+    case Pair::kernel_round_bar: return "kernel_round_bar";
     case Pair::kernel_wall: return "kernel_wall";
     case Pair::straw_bar_middle: return "straw_bar_middle";
     case Pair::straw_bar_end: return "straw_bar_end";
+    case Pair::straw_round_bar_end: return "straw_round_bar_end";
     case Pair::straw_wall_ends: return "straw_wall_ends";
   }
   return "?";
@@ -172,7 +177,9 @@ Collision collision(const ExperimentContacts& e, Pair pair, double gap, double s
       c.restitution = pair_e(Material::straw, Material::straw);
       break;
     }
+    case Pair::kernel_round_bar:  // onto the crest of a round bar (its axis at z = −w/2)
     case Pair::kernel_bar:  // onto the top of the bar along y at x = 3 p, between two x-bars
+      if (pair == Pair::kernel_round_bar) c.config.box.grating.bar_shape = BarShape::round;
       c.config.spheres = {kernel(Vec3(3.0 * pitch, 3.5 * pitch, r + gap), down)};
       c.gap = [r](const Simulation& s) { return s.sphere_positions()[0].z() - r; };
       c.separating_speed = [](const Simulation& s) { return s.sphere_velocities()[0].z(); };
@@ -202,11 +209,13 @@ Collision collision(const ExperimentContacts& e, Pair pair, double gap, double s
       c.restitution = pair_e(Material::straw, Material::steel);
       break;
     }
+    case Pair::straw_round_bar_end:
     case Pair::straw_bar_end: {
-      // Node 0 onto the top of the bar along y at x = 3 p, the straw rising at 5° towards +x so that
-      // nothing else touches. The axial spring is made negligible (E_e = 1 Pa): otherwise the
+      // Node 0 onto the top (or a round bar's crest) of the bar along y at x = 3 p, the straw
+      // rising at 5° towards +x so that nothing else touches. The axial spring is made negligible (E_e = 1 Pa): otherwise the
       // far node, still falling, pulls on the end node through the tilted axis during the
       // contact (+2.1 % on e at 3 m/s, as dt → 0), which is the straw's spring, not the contact.
+      if (pair == Pair::straw_round_bar_end) c.config.box.grating.bar_shape = BarShape::round;
       StrawProperties loose = e.straw;
       loose.tensile_modulus_pa = 1.0;
       const double tilt = 5.0 * std::numbers::pi / 180.0;
@@ -292,8 +301,8 @@ std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (const char* preset : {"small", "default"}) {
     for (Pair p : {Pair::kernel_kernel, Pair::kernel_straw_middle, Pair::kernel_straw_end, Pair::straw_straw_middle,
-                   Pair::straw_straw_end, Pair::kernel_bar, Pair::kernel_wall, Pair::straw_bar_middle,
-                   Pair::straw_bar_end, Pair::straw_wall_ends}) {
+                   Pair::straw_straw_end, Pair::kernel_bar, Pair::kernel_round_bar, Pair::kernel_wall,
+                   Pair::straw_bar_middle, Pair::straw_bar_end, Pair::straw_round_bar_end, Pair::straw_wall_ends}) {
       for (double v : {0.2, 1.0, 3.0}) cases.push_back({preset, p, v});
     }
   }

@@ -29,22 +29,23 @@ struct Recorder : engine::Observer {
   void on_passed(const engine::PassedBody& b) override { passed.push_back(b); }
 };
 
-// The default experiment's scene without its fill, in a 0.45 m box.
+// The default experiment's scene without its fill, in a 0.45 m box (its bars square, or round).
 struct Scene {
   ExperimentConfig config = *preset("default");
   engine::SimulationConfig sim;
   double pitch_m = 0.0;
   double end_on_tilt_rad = 0.0;
-  Scene() {
+  explicit Scene(engine::BarShape bars = engine::BarShape::square) {
     // A thin fill, cleared below: the fill does not enter dt (the straw, the kernel, the box
     // motion and height do), and the default's 2 250 straws take a second to lay.
     config.settings.straw_area_density_kg_per_m2 = 0.01;
+    config.settings.bar_shape = bars;
     sim = initial_scene(validate(config).value());
     sim.straws.clear();
     sim.box.length_x_m = sim.box.length_y_m = 0.45;
     pitch_m = config.settings.aperture_m + config.settings.bar_width_m;
     end_on_tilt_rad = end_on_max_tilt_rad(config.settings.aperture_m, config.settings.bar_width_m,
-                                          config.crop.straw_radius_m);
+                                          config.crop.straw_radius_m, bars);
   }
   // The centre of the opening between bars k, k + 1 along x and along y.
   [[nodiscard]] Vec3 opening_centre(long k) const { const double u = (static_cast<double>(k) + 0.5) * pitch_m;
@@ -123,8 +124,8 @@ struct Throw {
   Vec3 com_untouched_m = Vec3::Zero();   ///< its centre of mass at the time it was recorded, untouched
   Vec3 up = Vec3::UnitZ();
 };
-Throw throw_along_axis(double tilt_rad, double azimuth_rad) {
-  Scene scene;
+Throw throw_along_axis(double tilt_rad, double azimuth_rad, engine::BarShape bars = engine::BarShape::square) {
+  Scene scene(bars);
   scene.sim.gravity_m_per_s2 = Vec3::Zero();
   const double w = scene.config.settings.bar_width_m;
   const Vec3 middle = scene.opening_centre(15) - Vec3(0, 0, 0.5 * w);
@@ -168,6 +169,25 @@ TEST(StrawPass, AStrawLeaningInTheBarPlaneBeyondTheLimitMeetsABar) {
   const double theta = end_on_max_tilt_rad(0.012, 0.003, 0.002) + 1.5 * degree;  // 0.30 mm too wide each side
   const Throw t = throw_along_axis(theta, 0.0);
   EXPECT_TRUE(t.touched);
+}
+
+// Round rods (settings.bar_shape "round"): θ* = arccos((w + 2R)/(a + w)) = 62.2° for the default
+// grating, 5.1° more than its square bars allow (straw_pass.hpp). The straw runs through the
+// opening's middle at the rods' axes' height, −w/2, where the steepest line between two rods does.
+TEST(StrawPass, BetweenRoundBarsAStrawWithinTheLimitPassesUntouchedEndOn) {
+  const double theta = end_on_max_tilt_rad(0.012, 0.003, 0.002, engine::BarShape::round);
+  EXPECT_NEAR(theta / degree, 62.18, 0.01);
+  const Throw t = throw_along_axis(theta - 1.0 * degree, 0.0, engine::BarShape::round);  // 0.12 mm clear each side
+  EXPECT_FALSE(t.touched);
+  ASSERT_TRUE(t.pass.has_value());
+  EXPECT_TRUE(t.pass->end_on);
+  // The same tilt between square bars meets one: it is beyond their θ* (57.1°).
+  EXPECT_TRUE(throw_along_axis(theta - 1.0 * degree, 0.0).touched);
+}
+
+TEST(StrawPass, BetweenRoundBarsAStrawBeyondTheLimitMeetsABar) {
+  const double theta = end_on_max_tilt_rad(0.012, 0.003, 0.002, engine::BarShape::round) + 1.0 * degree;  // 0.12 mm too close
+  EXPECT_TRUE(throw_along_axis(theta, 0.0, engine::BarShape::round).touched);
 }
 
 TEST(StrawPass, AStrawLeaningTowardsTheDiagonalPassesTiltedBeyondTheLimit) {

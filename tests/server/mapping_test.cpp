@@ -4,6 +4,7 @@
 // job_runner.cpp: fit_record() is analysis::summarize_curve(), the summary winnow-run writes.
 #include "winnow/analysis/curve_summary.hpp"
 #include "winnow/config/experiment_json.hpp"
+#include "winnow/experiment/fields.hpp"
 #include "winnow/server/job_runner.hpp"
 #include "winnow/server/request_mapping.hpp"
 #include "winnow/server/server_config.hpp"
@@ -67,7 +68,14 @@ TEST(RequestMapping, WithoutAPresetEveryFieldIsRequiredAndToldInOneLine) {
   ServerConfig limits;
   Resolution r = resolve_request({{"settings", {{"duration_s", 1.0}}}}, no_sets, limits);
   ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_TRUE(mentions(r.errors, "preset: none named, so every field is required, and 51 are missing")) << r.errors[0];
+  // Every crop and settings field but the one given.
+  std::size_t fields = 0;
+  const experiment::ExperimentConfig any;
+  experiment::visit_fields(any.crop, [&](const char*, const auto&) { ++fields; });
+  experiment::visit_fields(any.settings, [&](const char*, const auto&) { ++fields; });
+  EXPECT_TRUE(mentions(r.errors, "preset: none named, so every field is required, and " + std::to_string(fields - 1) +
+                                     " are missing"))
+      << r.errors[0];
   EXPECT_TRUE(mentions(r.errors, "name a preset (default, small)")) << r.errors[0];
   EXPECT_FALSE(r.experiment.has_value());
   // Every field given (the shipped small.json has no preset): as winnow-run reads it.

@@ -314,7 +314,7 @@ int utf8(std::uint32_t domain) {
   }
   // Requests: one bad field each (the job id too), and one naming each bad crop set.
   const char* request_fields[] = {"job_id", "preset", "crop_set_id", "owner", "crop.grain_radius_spread",
-                                  "settings.lateral", "settings.normal_model", "settings.damping_model",
+                                  "settings.lateral", "settings.bar_shape", "settings.normal_model", "settings.damping_model",
                                   "settings.fill_method"};
   const auto request = [&](const std::string& id, const std::string& field, const std::string& crop_set) {
     winnow::dds::Sample<msg::JobRequest> r;
@@ -326,6 +326,7 @@ int utf8(std::uint32_t domain) {
     if (field == "preset") msg::assign(r->preset, next_bad());
     if (field == "crop.grain_radius_spread") msg::assign(r->crop.grain_radius_spread, next_bad());
     if (field == "settings.lateral") msg::assign(r->settings.lateral, next_bad());
+    if (field == "settings.bar_shape") msg::assign(r->settings.bar_shape, next_bad());
     if (field == "settings.normal_model") msg::assign(r->settings.normal_model, next_bad());
     if (field == "settings.damping_model") msg::assign(r->settings.damping_model, next_bad());
     if (field == "settings.fill_method") msg::assign(r->settings.fill_method, next_bad());

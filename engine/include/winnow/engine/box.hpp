@@ -6,7 +6,8 @@
 // the inertial force −m z''(t) on every body (a translating frame needs nothing else), and world
 // positions are box positions + z(t).
 //
-// Grating: bars of square cross-section w (top at z = 0, bottom at −w) running along x at
+// Grating: bars of square cross-section w (top at z = 0, bottom at −w), or round of diameter w
+// (GratingSettings::bar_shape; crest at z = 0, axis at −w/2), running along x at
 // y = k·p and along y at x = k·p, pitch p = aperture + w, for integer k with the centre line
 // inside [0, L] (with walls) or for every k (periodic: the lattice repeats with the box, so
 // validate() requires L to be a whole number n of pitches, and bar k and bar k + n are one bar
@@ -61,7 +62,9 @@ class Box {
   /// `reach` of the across coordinate u (y for axis 0, x for axis 1). Empty (k_lo > k_hi) when
   /// the grating is off.
   void bar_range(int axis, double u, double reach, long& k_lo, long& k_hi) const;
-  [[nodiscard]] Bar bar(int axis, long k) const { return Bar{axis, static_cast<double>(k) * m_pitch, 0.0, m_bar_width}; }
+  [[nodiscard]] Bar bar(int axis, long k) const {
+    return Bar{axis, static_cast<double>(k) * m_pitch, 0.0, m_bar_width, m_round_bars};
+  }
   /// The key of bar k along `axis`. With periodic sides bar k and bar k + n (n pitches per side)
   /// are one bar, so a kernel that crosses the seam while touching it keeps its contact history.
   [[nodiscard]] ObstacleKey bar_key(int axis, long k) const {
@@ -83,6 +86,7 @@ class Box {
   BoxSettings m_settings{};
   double m_pitch = 0.015;
   double m_bar_width = 0.003;
+  bool m_round_bars = false;
   long m_k_max_x = 0;  ///< last bar index across x (bars along y at x = k p)
   long m_k_max_y = 0;
   double m_t0 = 0.0;

@@ -67,12 +67,21 @@ struct OscillationSettings {
   double ramp_periods = 0.0;  ///< n, length of the amplitude ramp in periods of the motion (≥ 0)
 };
 
-/// Floor of the box: square apertures between bars of square cross-section. With
+/// The cross-section of a grating bar: a square of side bar_width_m (top face at z = 0), or a
+/// circle of diameter bar_width_m (its crest at z = 0, axis at −bar_width_m/2) as a grate of
+/// rods, and as the round bars of Yade's cross-check scene (bench/crosscheck).
+enum class BarShape : std::uint8_t {
+  square,
+  round,
+};
+
+/// Floor of the box: square apertures between bars of square or round cross-section. With
 /// enabled = false the floor is a solid plane.
 struct GratingSettings {
   bool enabled = true;
   double aperture_m = 0.012;   ///< clear width of one square opening
-  double bar_width_m = 0.003;  ///< width (and height) of one bar
+  double bar_width_m = 0.003;  ///< width (and height) of one bar: the square's side, the circle's diameter
+  BarShape bar_shape = BarShape::square;
 };
 
 enum class LateralBoundary : std::uint8_t {

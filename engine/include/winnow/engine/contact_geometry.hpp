@@ -141,13 +141,23 @@ struct Bar {
   int axis = 0;          ///< 0: runs along x (so it sits at y = centre); 1: runs along y (x = centre)
   double centre = 0.0;   ///< coordinate across the bar of its centre line [m]
   double top_z = 0.0;    ///< z of its top face [m]
-  double width = 0.003;  ///< width = height of the square cross-section [m]
+  double width = 0.003;  ///< width = height of the square cross-section, or the circle's diameter [m]
+  bool round = false;    ///< a circle of diameter `width` with its crest at top_z, not a square
 };
 
-/// Closest point of the bar's cross-section rectangle to (u, z), where u is the across coordinate.
-/// Returns the signed distance (negative inside) and writes the outward normal in (nu, nz).
+/// Closest point of the bar's cross-section (rectangle, or circle) to (u, z), where u is the across
+/// coordinate. Returns the signed distance (negative inside) and writes the outward normal in
+/// (nu, nz).
 [[nodiscard]] inline double bar_section_distance(const Bar& bar, double u, double z, double& nu, double& nz) {
   const double hw = 0.5 * bar.width;
+  if (bar.round) {
+    const double du = u - bar.centre;
+    const double dz = z - (bar.top_z - hw);  // relative to the axis
+    const double d = std::sqrt(du * du + dz * dz);
+    nu = d > 0.0 ? du / d : 0.0;
+    nz = d > 0.0 ? dz / d : 1.0;
+    return d - hw;
+  }
   const double du = u - bar.centre;
   const double dz = z - (bar.top_z - hw);  // relative to the section's centre
   const double qu = std::abs(du) - hw;
@@ -193,13 +203,31 @@ struct Bar {
   return ball_bar_contact(x, r, bar);
 }
 
-/// The stretch [t_lo, t_hi] ⊂ [0, 1] of the line (u0, z0) + t (du, dz) that lies within R of the
-/// rectangle of `bar`'s cross-section (inside the rectangle rounded by R), or false when there is
-/// none. The line is clipped to the rectangle grown by R, and an end that falls in a corner square
-/// of it is moved to where the line meets that corner's circle.
+/// The stretch [t_lo, t_hi] ⊂ [0, 1] of the line (u0, z0) + t (du, dz) that lies within R of
+/// `bar`'s cross-section, or false when there is none. A round bar's: the chord of the circle of
+/// radius width/2 + R. A square bar's (inside the rectangle rounded by R): the line is clipped to
+/// the rectangle grown by R, and an end that falls in a corner square of it is moved to where the
+/// line meets that corner's circle.
 [[nodiscard]] inline bool bar_section_stretch(const Bar& bar, double u0, double z0, double du, double dz, double R,
                                               double& t_lo, double& t_hi) {
   const double hw = 0.5 * bar.width;
+  if (bar.round) {
+    const double eu = u0 - bar.centre, ez = z0 - (bar.top_z - hw);
+    const double a = du * du + dz * dz;
+    const double b = eu * du + ez * dz;
+    const double c = eu * eu + ez * ez - (hw + R) * (hw + R);
+    if (a <= 0.0) {  // the segment runs along the bar: all of it or none
+      t_lo = 0.0;
+      t_hi = 1.0;
+      return c <= 0.0;
+    }
+    const double disc = b * b - a * c;
+    if (disc < 0.0) return false;
+    const double root = std::sqrt(disc);
+    t_lo = std::max((-b - root) / a, 0.0);
+    t_hi = std::min((-b + root) / a, 1.0);
+    return t_lo <= t_hi;
+  }
   const double lo_u = bar.centre - hw, hi_u = bar.centre + hw;
   const double lo_z = bar.top_z - bar.width, hi_z = bar.top_z;
   double lo = -std::numeric_limits<double>::infinity();
@@ -266,7 +294,8 @@ struct Bar {
 ///     a segment resting across bars would rock on them, and slide at a lower friction, issue 9.)
 /// The candidates for the deepest point are the two segment ends and the points closest to the
 /// rectangle's four corners (the closest pair of a segment and a convex polygon always involves
-/// one of them).
+/// one of them); for a round bar, the ends and the point closest to the circle's centre (the
+/// distance from a circle along a line is least there).
 struct SegmentBarContacts {
   std::optional<ContactGeometry> end[2];   ///< t_a = 0 and t_a = 1
   std::optional<ContactGeometry> crossing;  ///< t_a inside the stretch
@@ -290,7 +319,10 @@ struct SegmentBarContacts {
   double nu = 0.0, nz = 0.0;
   consider(bar_section_distance(bar, u0, z0, nu, nz), 0.0);
   consider(bar_section_distance(bar, u0 + du, z0 + dz, nu, nz), 1.0);
-  if (len2 > 0.0) {
+  if (len2 > 0.0 && bar.round) {
+    const double t = clamp01(((bar.centre - u0) * du + (bar.top_z - hw - z0) * dz) / len2);
+    consider(bar_section_distance(bar, u0 + t * du, z0 + t * dz, nu, nz), t);
+  } else if (len2 > 0.0) {
     const double cu[2] = {bar.centre - hw, bar.centre + hw};
     const double cz[2] = {bar.top_z - bar.width, bar.top_z};
     for (double ccu : cu) {

@@ -88,6 +88,9 @@ struct ExperimentSettings {
   engine::LateralBoundary lateral = engine::LateralBoundary::walls;
   double aperture_m = 0.012;
   double bar_width_m = 0.003;
+  /// Cross-section of the grating's bars: "square" (side bar_width_m, top face at z = 0) or
+  /// "round" (diameter bar_width_m, crest at z = 0), engine::BarShape.
+  engine::BarShape bar_shape = engine::BarShape::square;
   double amplitude_m = 0.050;
   double frequency_hz = 3.5;
   double straw_area_density_kg_per_m2 = 1.5;

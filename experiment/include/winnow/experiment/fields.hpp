@@ -52,6 +52,7 @@ void visit_fields(Settings& s, Visitor&& visit) {
   visit("lateral", s.lateral);
   visit("aperture_m", s.aperture_m);
   visit("bar_width_m", s.bar_width_m);
+  visit("bar_shape", s.bar_shape);
   visit("amplitude_m", s.amplitude_m);
   visit("frequency_hz", s.frequency_hz);
   visit("straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2);
@@ -85,6 +86,9 @@ inline constexpr const char* to_string(SpreadKind k) {
 inline constexpr const char* to_string(engine::LateralBoundary k) {
   return k == engine::LateralBoundary::walls ? "walls" : "periodic";
 }
+inline constexpr const char* to_string(engine::BarShape k) {
+  return k == engine::BarShape::square ? "square" : "round";
+}
 inline constexpr const char* to_string(engine::NormalModel k) {
   return k == engine::NormalModel::hertz ? "hertz" : "linear";
 }
@@ -102,6 +106,7 @@ inline constexpr const char* to_string(FillMethod k) {
 /// Parses an enum name; false when the name is not one of the values.
 bool from_string(std::string_view name, SpreadKind& out);
 bool from_string(std::string_view name, engine::LateralBoundary& out);
+bool from_string(std::string_view name, engine::BarShape& out);
 bool from_string(std::string_view name, engine::NormalModel& out);
 bool from_string(std::string_view name, engine::DampingModel& out);
 bool from_string(std::string_view name, FillMethod& out);

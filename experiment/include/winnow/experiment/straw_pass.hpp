@@ -22,6 +22,15 @@
 // tilted more than θ* passed leaning towards a diagonal, bent, or turned on its way: "tilted".
 // Defaults (a = 12 mm, w = 3 mm, R = 2 mm): θ* = 57.1° (diagonal limit 65.4°); the small preset
 // has the same grating and straw radius.
+//
+// Round bars (settings.bar_shape "round": rods of diameter w, crests at 0, axes at −w/2, a clear
+// a between neighbours). Leaning in the plane across one set of rods, the straw's axis passes
+// the rods' axes, (a + w)/2 either side of the opening's middle, at (a + w)/2 · cos θ when it
+// runs through that middle (the inner common tangent of the two rods grown by R, the steepest
+// line between them, does), which must be at least w/2 + R:
+//     θ ≤ θ* = arccos((w + 2R) / (a + w)).
+// Leaning towards the diagonal each set of rods sees a smaller tilt, so again the bound holds
+// whichever way it leans. Defaults' grating with round rods: θ* = 62.2°.
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
@@ -43,9 +52,11 @@ struct StrawPass {
 };
 
 /// θ* [rad]: the largest tilt from the vertical at which a straight straw of radius
-/// straw_radius_m passes a square opening aperture_m between square bars bar_width_m wide and
-/// deep, whichever way it leans (header comment). 0 when 2R ≥ a (no straight straw fits).
-[[nodiscard]] double end_on_max_tilt_rad(double aperture_m, double bar_width_m, double straw_radius_m);
+/// straw_radius_m passes a square opening aperture_m between bars bar_width_m wide (square bars
+/// as deep; round ones of that diameter), whichever way it leans (header comment). 0 when
+/// 2R ≥ a (no straight straw fits).
+[[nodiscard]] double end_on_max_tilt_rad(double aperture_m, double bar_width_m, double straw_radius_m,
+                                         engine::BarShape bar_shape = engine::BarShape::square);
 
 /// The record of a straw the engine reported as passed (body.kind == straw), its time taken
 /// from release_time_s, classified against end_on_max_tilt_rad.
