@@ -125,17 +125,24 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
   out.gg_a.clear();
   out.gg_b.clear();
   if (ns == 0) return;
-  // Bounding sphere of each segment's capsule about its midpoint (half length + radius): a
-  // candidate whose bounding spheres are further apart than the skin cannot pass the exact
-  // capsule test, so it is rejected before the closest-point computation (same lists).
+  // Bounding sphere and bounding box of each segment's capsule about its midpoint (half length
+  // + radius; half the axis's extent + radius along each axis): a candidate whose spheres, or
+  // whose boxes along some axis, are further apart than the skin cannot pass the exact capsule
+  // test, so it is rejected before the closest-point computation (same lists). For segments of
+  // the default straw in a bed the boxes reject about half of what passes the spheres.
   std::vector<double>& bound = out.bound;
+  std::vector<Vec3>& extent = out.extent;
   bound.resize(ns);
+  extent.resize(ns);
   const auto nsi = static_cast<std::ptrdiff_t>(ns);
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::ptrdiff_t gg = 0; gg < nsi; ++gg) {
     const auto g = static_cast<std::uint32_t>(gg);
     const std::uint32_t a = straws.seg_node[g];
-    bound[g] = 0.5 * (straws.x[a + 1] - straws.x[a]).norm() + straws.segment_radius_m(g);
+    const Vec3 d = straws.x[a + 1] - straws.x[a];
+    const double R = straws.segment_radius_m(g);
+    bound[g] = 0.5 * d.norm() + R;
+    extent[g] = 0.5 * d.cwiseAbs() + Vec3::Constant(R);
   }
   constexpr double bound_margin = 1.0 + 1e-9;  // keep borderline pairs for the exact test
   const std::vector<std::uint32_t>& gitems = ggrid.items();
@@ -166,7 +173,10 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
         const std::uint32_t h = gitems[k];
         if (h <= g) continue;
         const double far = (bound[g] + bound[h] + skin_m) * bound_margin;
-        if (period.minimum_image(mids[g] - mids[h]).squaredNorm() > far * far) continue;
+        const Vec3 dm = period.minimum_image(mids[g] - mids[h]);
+        if (dm.squaredNorm() > far * far) continue;
+        const Vec3 box = (extent[g] + extent[h] + Vec3::Constant(skin_m)) * bound_margin;
+        if ((dm.cwiseAbs() - box).maxCoeff() > 0.0) continue;
         if (segment_pair_near(g, h)) row.push_back(h);
       }
     }

@@ -90,6 +90,7 @@ struct SearchScene {
   struct Found {
     std::vector<std::uint32_t> ss_start, ss_j, sg_start, sg_seg, gg_start, gg_a, gg_b;
     std::vector<double> bound;  ///< bounding-sphere radius of each segment
+    std::vector<Vec3> extent;   ///< half extents of each segment's capsule's bounding box about its midpoint
     RowBlocks blocks;
   };
   /// Grid search (grids set up and binned: spheres by storage index, segments by midpoint).
