@@ -47,22 +47,27 @@ TEST(Grating, SphereSmallerThanApertureFallsThrough) {
   EXPECT_EQ(sim.sphere_count(), 0u);
 }
 
-TEST(Grating, SphereLargerThanApertureRestsOnTheBars) {
+// A ball 1.16 apertures across dropped over an aperture, after 0.5 s: it must lie still, on the
+// bars, at `z_rest` (its weight's contact overlap is microns: 2 % of that height).
+void expect_ball_rests_over_an_aperture(BarShape shape, double z_rest) {
   SimulationConfig c = grating_box();
+  c.box.grating.bar_shape = shape;
   const double pitch = c.box.grating.aperture_m + c.box.grating.bar_width_m;
-  const double r = 0.58 * c.box.grating.aperture_m;  // diameter 1.16 apertures
-  c.spheres = {test::sphere({2.5 * pitch, 3.5 * pitch, 0.02}, Vec3::Zero(), r, 1e-4)};
+  c.spheres = {test::sphere({2.5 * pitch, 3.5 * pitch, 0.02}, Vec3::Zero(), 0.58 * c.box.grating.aperture_m, 1e-4)};
   Simulation sim(c);
   Recorder rec;
   for (int s = 0; s < 100000; ++s) sim.step(c.integration.dt_s, &rec);
   EXPECT_TRUE(rec.passed.empty());
   ASSERT_EQ(sim.sphere_count(), 1u);
-  // At rest on the four bar edges at x, y = ±a/2 from its centre: z = √(r² − (a/2)²) (contact
-  // overlap under its weight is microns: 2 % of that height).
-  const double a = c.box.grating.aperture_m;
-  const double z_rest = std::sqrt(r * r - 0.25 * a * a);
   EXPECT_NEAR(sim.sphere_positions()[0].z(), z_rest, 0.02 * z_rest);
   EXPECT_LT(sim.sphere_velocities()[0].norm(), 1e-3);
+}
+
+TEST(Grating, SphereLargerThanApertureRestsOnTheBars) {
+  // On the four bar edges at x, y = ±a/2 from its centre: z = √(r² − (a/2)²).
+  const GratingSettings g;
+  const double r = 0.58 * g.aperture_m;
+  expect_ball_rests_over_an_aperture(BarShape::square, std::sqrt(r * r - 0.25 * g.aperture_m * g.aperture_m));
 }
 
 TEST(Grating, StrawAlongAnApertureFallsThroughAndIsReported) {
@@ -79,25 +84,23 @@ TEST(Grating, StrawAlongAnApertureFallsThroughAndIsReported) {
   EXPECT_NEAR(rec.passed[0].mass_kg, 0.02 * StrawProperties{}.unit_mass_kg_per_m, 1e-12);
 }
 
-TEST(Grating, LyingStrawRestsOnTheBars) {
+// A straw dropped across the bars along y comes to rest on them: its node heights ≈ R above
+// z = 0, the square bars' tops or the rods' crests (sagging over a 15 mm span is tiny).
+void expect_lying_straw_rests_on_the_bars(BarShape shape) {
   SimulationConfig c = grating_box();
+  c.box.grating.bar_shape = shape;
   c.straws.push_back(test::straight_straw({0.02, 0.0337, 0.01}, Vec3(1, 0, 0), 0.06, 4));
   c.integration.dt_s = 0.9 * 0.5 * critical_time_step_s(c);
   Simulation sim(c);
   Recorder rec;
   while (sim.time_s() < 0.3) sim.step(sim.dt_s(), &rec);
   EXPECT_TRUE(rec.passed.empty());
-  // Resting across the bars: node heights ≈ R above the bar tops (sagging between bars is tiny).
   for (const Vec3& x : sim.straw_node_positions()) EXPECT_NEAR(x.z(), 0.002, 2e-4);
 }
 
-// ---------------------------------------------------------------- round bars
+TEST(Grating, LyingStrawRestsOnTheBars) { expect_lying_straw_rests_on_the_bars(BarShape::square); }
 
-SimulationConfig round_grating_box() {
-  SimulationConfig c = grating_box();
-  c.box.grating.bar_shape = BarShape::round;
-  return c;
-}
+// ---------------------------------------------------------------- round bars
 
 TEST(RoundBars, ABallTouchesTheCircle) {
   // A round bar along y at x = 0.045 (diameter 3 mm, crest at z = 0, axis at z = −1.5 mm) and a
@@ -175,21 +178,12 @@ TEST(RoundBars, ASegmentIsPushedAsACapsuleOnTheRod) {
 }
 
 TEST(RoundBars, ABallOverAnApertureRestsOnTheFourRods) {
-  // As on square bars (above), but the ball rests on the four rods' curved sides: its centre
-  // then lies r + w/2 from each axis, p/2 away across and w/2 below the crest,
-  // z = √((r + w/2)² − (p/2)²) − w/2 (weight-borne overlap: microns, 2 % of that height).
-  SimulationConfig c = round_grating_box();
-  const double a = c.box.grating.aperture_m, w = c.box.grating.bar_width_m, pitch = a + w;
-  const double r = 0.58 * a;
-  c.spheres = {test::sphere({2.5 * pitch, 3.5 * pitch, 0.02}, Vec3::Zero(), r, 1e-4)};
-  Simulation sim(c);
-  Recorder rec;
-  for (int s = 0; s < 100000; ++s) sim.step(c.integration.dt_s, &rec);
-  EXPECT_TRUE(rec.passed.empty());
-  ASSERT_EQ(sim.sphere_count(), 1u);
-  const double z_rest = std::sqrt((r + 0.5 * w) * (r + 0.5 * w) - 0.25 * pitch * pitch) - 0.5 * w;
-  EXPECT_NEAR(sim.sphere_positions()[0].z(), z_rest, 0.02 * z_rest);
-  EXPECT_LT(sim.sphere_velocities()[0].norm(), 1e-3);
+  // On the four rods' curved sides: its centre r + w/2 from each axis, p/2 away across and w/2
+  // below the crest, z = √((r + w/2)² − (p/2)²) − w/2.
+  const GratingSettings g;
+  const double r = 0.58 * g.aperture_m, w = g.bar_width_m, pitch = g.aperture_m + w;
+  expect_ball_rests_over_an_aperture(BarShape::round,
+                                     std::sqrt((r + 0.5 * w) * (r + 0.5 * w) - 0.25 * pitch * pitch) - 0.5 * w);
 }
 
 // A kernel (r = 2 mm) set down at rest on the bar along y at x = 3 p, 0.1 mm off its middle,
@@ -233,18 +227,7 @@ TEST(RoundBars, AKernelOffTheCrestRollsOffWhereASquareBarHoldsIt) {
   EXPECT_LT(square.speed, 1e-3);
 }
 
-TEST(RoundBars, LyingStrawRestsOnTheRods) {
-  SimulationConfig c = round_grating_box();
-  c.straws.push_back(test::straight_straw({0.02, 0.0337, 0.01}, Vec3(1, 0, 0), 0.06, 4));
-  c.integration.dt_s = 0.9 * 0.5 * critical_time_step_s(c);
-  Simulation sim(c);
-  Recorder rec;
-  while (sim.time_s() < 0.3) sim.step(sim.dt_s(), &rec);
-  EXPECT_TRUE(rec.passed.empty());
-  // Across the rods along y, on their crests: the axis R above z = 0 where it crosses one, and
-  // the nodes between them hardly lower (sagging over a 15 mm span is tiny).
-  for (const Vec3& x : sim.straw_node_positions()) EXPECT_NEAR(x.z(), 0.002, 2e-4);
-}
+TEST(RoundBars, LyingStrawRestsOnTheRods) { expect_lying_straw_rests_on_the_bars(BarShape::round); }
 
 // A periodic box of 12 pitches (0.18 m): bar 12 at x = L is bar 0 at x = 0.
 SimulationConfig periodic_grating_box() {
