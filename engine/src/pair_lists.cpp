@@ -129,7 +129,7 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
   // + radius; half the axis's extent + radius along each axis): a candidate whose spheres, or
   // whose boxes along some axis, are further apart than the skin cannot pass the exact capsule
   // test, so it is rejected before the closest-point computation (same lists). For segments of
-  // the default straw in a bed the boxes reject about half of what passes the spheres.
+  // the default straw in a bed the boxes reject about three quarters of what passes the spheres.
   std::vector<double>& bound = out.bound;
   std::vector<Vec3>& extent = out.extent;
   bound.resize(ns);

@@ -150,16 +150,14 @@ struct Bar {
 /// (nu, nz).
 [[nodiscard]] inline double bar_section_distance(const Bar& bar, double u, double z, double& nu, double& nz) {
   const double hw = 0.5 * bar.width;
+  const double du = u - bar.centre;
+  const double dz = z - (bar.top_z - hw);  // relative to the section's centre (a round bar's axis)
   if (bar.round) {
-    const double du = u - bar.centre;
-    const double dz = z - (bar.top_z - hw);  // relative to the axis
     const double d = std::sqrt(du * du + dz * dz);
     nu = d > 0.0 ? du / d : 0.0;
     nz = d > 0.0 ? dz / d : 1.0;
     return d - hw;
   }
-  const double du = u - bar.centre;
-  const double dz = z - (bar.top_z - hw);  // relative to the section's centre
   const double qu = std::abs(du) - hw;
   const double qz = std::abs(dz) - hw;
   if (qu > 0.0 || qz > 0.0) {
