@@ -8,7 +8,9 @@ walls or periodic sides, box size, fill method ...) and each seed, runs winnow-r
 S(1 s), S(2 s), t_0.5 and t_0.8 off the raw curve. Prints, per variant, the seed mean and the 95 %
 interval x̄ ± t_{0.975,n-1} s/√n (Student t over the seeds: the experiment is stochastic, one run
 is one sample), and the straws that passed the grating. Writes studies/results/<name>/ (one JSON
-lines file per run, reused when present: delete it to rerun), results.md and curves.png.
+lines file per run, reused when present: delete it to rerun), results.md and curves.png. Each run
+checkpoints every 300 s of wall time (--checkpoint-interval; seedN.ckpt beside its output), so a study stopped part-way
+goes on where it stopped when it is started again with the same arguments.
 
   studies/convergence.py                # every variant, 5 seeds (hours on 2 cores)
   studies/convergence.py --short        # the short set of the JSON file (3 seeds)
@@ -93,15 +95,20 @@ def scenario(base, variant, seed, dt_s=None):
     return doc
 
 
-def run_one(runner, doc, out):
+def run_one(runner, doc, out, checkpoint_interval_s=300):
     out.parent.mkdir(parents=True, exist_ok=True)
     if out.exists():
         return out
     spec = out.with_suffix(".scenario.json")
     spec.write_text(json.dumps(doc, indent=1))
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
-    part = out.with_suffix(".part")  # renamed when complete, so an interrupted run is redone, not reused
-    subprocess.run(["nice", "-n", "10", str(runner), str(spec), "-q", "-o", str(part)], check=True, env=env)
+    part = out.with_suffix(".part")  # renamed when complete, so a run cut short is never read as done
+    # An interrupted run goes on from its checkpoint (the same bits as an uninterrupted one).
+    ckpt = out.with_suffix(".ckpt")
+    resume = ["--resume", str(ckpt)] if ckpt.exists() else []
+    subprocess.run(["nice", "-n", "10", str(runner), str(spec), "-q", "-o", str(part), "--checkpoint", str(ckpt),
+                    "--checkpoint-interval", str(checkpoint_interval_s)] + resume,
+                   check=True, env=env)
     part.replace(out)
     return out
 
@@ -119,6 +126,7 @@ def main():
     ap.add_argument("--only", action="append", default=[], help="run only this variant (repeatable)")
     ap.add_argument("--seeds", type=int, nargs="*", help="override the seeds")
     ap.add_argument("-j", "--jobs", type=int, default=1, help="runs at once (each one thread)")
+    ap.add_argument("--checkpoint-interval", type=float, default=300, help="wall seconds between a run's checkpoints")
     args = ap.parse_args()
 
     study = json.loads(Path(args.study).read_text())
@@ -142,9 +150,9 @@ def main():
         dt = None
         if "dt_factor" in variant:
             ref = read_run(run_one(args.runner, scenario(base, reference, seed),
-                                   results / slug("reference") / f"seed{seed}.jsonl"))
+                                   results / slug("reference") / f"seed{seed}.jsonl", args.checkpoint_interval))
             dt = variant["dt_factor"] * ref["result"]["dt_s"]
-        return run_one(args.runner, scenario(base, variant, seed, dt), results / slug(variant["name"]) / f"seed{seed}.jsonl")
+        return run_one(args.runner, scenario(base, variant, seed, dt), results / slug(variant["name"]) / f"seed{seed}.jsonl", args.checkpoint_interval)
 
     order = sorted(((v, s) for v in variants for s in seeds), key=lambda vs: "dt_factor" in vs[0])
     if need_dt:  # the references first, so a dt run never waits on one being written
@@ -162,7 +170,8 @@ def main():
         for key in ("S1", "S2", "t50", "t80", "straws_passed"):
             row[key] = interval([r[key] for r in runs])
         row["dt_s"] = runs[0]["result"]["dt_s"]
-        row["wall_s"] = sum(r["result"]["wall_s"] for r in runs) / len(runs)
+        # steps / steps_per_s: the whole run's wall time at its (last process's) rate, so resumed runs count in full
+        row["wall_s"] = sum(r["result"]["steps"] / r["result"]["steps_per_s"] for r in runs) / len(runs)
         rows.append(row)
 
     def cell(x, digits=3):

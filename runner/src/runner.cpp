@@ -355,10 +355,12 @@ int run(const std::vector<std::string>& args) {
   if (repose) return repose_test(config, bulk_kernels, quiet);
 
   std::optional<engine::StateRecord> resume_from;
+  std::uint64_t resumed_at_step = 0;
   if (!resume_path.empty()) {
     try {
       resume_from = archive::read_checkpoint(resume_path);
       const auto at = experiment::check_checkpoint(*checked, *resume_from);
+      resumed_at_step = at.steps;
       if (!quiet) {
         std::fprintf(stderr, "winnow-run: resuming from %s: %s, step %llu, t = %.3f s\n", resume_path.c_str(),
                      experiment::to_string(at.phase), static_cast<unsigned long long>(at.steps), at.simulated_s);
@@ -387,7 +389,7 @@ int run(const std::vector<std::string>& args) {
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  const std::string lines = result_lines(config, result, wall_s);
+  const std::string lines = result_lines(config, result, wall_s, resumed_at_step);
   if (output_path.empty()) {
     std::cout << lines;
   } else {
@@ -407,7 +409,9 @@ int run(const std::vector<std::string>& args) {
   if (!quiet) {
     const json fit = fit_json(result);
     std::cerr << "winnow-run: " << result.grain_count << " kernels, " << result.straw_count << " straws, "
-              << result.steps << " steps in " << wall_s << " s";
+              << result.steps << " steps";
+    if (resumed_at_step > 0) std::cerr << " (" << result.steps - resumed_at_step << " of them since the resume)";
+    std::cerr << " in " << wall_s << " s";
     if (fit["converged"] == true) {
       std::cerr << "; Weibull a = " << fit["a"] << ", b = " << fit["b"] << ", R² = " << fit["r2"]
                 << ", t_0.8 = " << fit["t80_fit_s"] << " s (raw " << fit["t80_raw_s"] << ")";
@@ -422,7 +426,7 @@ int run(const std::vector<std::string>& args) {
 }
 
 std::string result_lines(const experiment::ExperimentConfig& config, const experiment::ExperimentResult& result,
-                         double wall_s) {
+                         double wall_s, std::uint64_t resumed_at_step) {
   const auto vec = [](const engine::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
   std::ostringstream lines;
   for (const auto& p : result.curve) lines << json{{"type", "sample"}, {"t_s", p.t_s}, {"S", p.fraction}}.dump() << "\n";
@@ -451,7 +455,8 @@ std::string result_lines(const experiment::ExperimentConfig& config, const exper
                     {"shortest_contact_steps", result.time_step.shortest_contact_steps}}},
                   {"threads", config.settings.threads},
                   {"wall_s", wall_s},
-                  {"steps_per_s", static_cast<double>(result.steps) / wall_s},
+                  {"resumed_at_step", resumed_at_step},
+                  {"steps_per_s", static_cast<double>(result.steps - resumed_at_step) / wall_s},
                   {"bodies_at_release", experiment::body_count(config).bodies()},
                   {"settle_s", result.settle_s},
                   {"settle_capped", result.settle_capped},

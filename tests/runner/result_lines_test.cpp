@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // winnow-run's JSON lines (runner.hpp): every straw that passed the grating has its line with
 // time, centre of mass, axis, tilt, bend and class, and the result line says how many passed and
-// how, with the threshold θ* of the run's grating (straw_pass.hpp).
+// how, with the threshold θ* of the run's grating (straw_pass.hpp); a resumed run's rate counts the steps it ran.
 #include "winnow/runner/runner.hpp"
 
 #include <gtest/gtest.h>
@@ -68,6 +68,20 @@ TEST(ResultLines, SayWhichStrawsPassedTheGratingAndHow) {
   EXPECT_EQ(summary["straw_passed_tilted"], 1);
   // θ* of the small preset's grating and straw: 12 mm openings, 3 mm bars, R = 2 mm.
   EXPECT_NEAR(summary["straw_end_on_max_tilt_rad"].get<double>(), 57.096 * std::numbers::pi / 180, 1e-5);
+  EXPECT_EQ(summary["resumed_at_step"], 0);
+}
+
+TEST(ResultLines, AResumedRunsRateCountsOnlyTheStepsItRan) {
+  // A run resumed at step 600 of 1 000 ran 400 steps in this process's 2 s: 200 steps/s, not 500.
+  experiment::ExperimentResult result;
+  result.curve = {{0.0, 0.0}};
+  result.steps = 1000;
+  const std::vector<json> lines = parse_lines(result_lines(*experiment::preset("small"), result, 2.0, 600));
+  const json& summary = lines.back();
+  EXPECT_EQ(summary["steps"], 1000);
+  EXPECT_EQ(summary["resumed_at_step"], 600);
+  EXPECT_DOUBLE_EQ(summary["wall_s"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(summary["steps_per_s"].get<double>(), 200.0);
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 # winnow-run --checkpoint / --resume: a run SIGKILLed at random moments three times and resumed
 # each time from its newest checkpoint ends with output equal to the uninterrupted run's, line for
 # line and bit for bit (the JSON numbers are printed exactly; only wall_s and steps_per_s may
-# differ); every resume starts later than the one before; a cut checkpoint and a checkpoint of
+# differ, and resumed_at_step is the step of the last resume, 0 for the straight run); every resume starts later than the one before; a cut checkpoint and a checkpoint of
 # another scenario are refused (exit 2) with the reason. The scenario is the small preset's crop
 # and box with a thin bed and short phases (about 6 s a run; killed at a random moment after its first checkpoint).
 set -euo pipefail
@@ -56,16 +56,19 @@ done
 ((kills == 3)) || fail "$kills kills, expected 3 (the run ended too early)"
 [[ -f $work/resumed.jsonl ]] || fail "the resumed run did not end"
 [[ ! -e $ck && ! -e $ck.tmp ]] || fail "the checkpoint is left after the run ended"
-python3 - "$work/straight.jsonl" "$work/resumed.jsonl" <<'PY' || fail "the resumed output differs"
+python3 - "$work/straight.jsonl" "$work/resumed.jsonl" "$last_step" <<'PY' || fail "the resumed output differs"
 import json, sys
 a = open(sys.argv[1]).read().splitlines()
 b = open(sys.argv[2]).read().splitlines()
 assert len(a) == len(b), f"{len(a)} and {len(b)} lines"
+straight, resumed = json.loads(a[-1]), json.loads(b[-1])
+assert straight["resumed_at_step"] == 0, straight["resumed_at_step"]
+assert resumed["resumed_at_step"] == int(sys.argv[3]), f"resumed_at_step {resumed['resumed_at_step']}, last resume at {sys.argv[3]}"
 for i, (x, y) in enumerate(zip(a, b)):
     if x == y:
         continue
     jx, jy = json.loads(x), json.loads(y)
-    for k in ("wall_s", "steps_per_s"):
+    for k in ("wall_s", "steps_per_s", "resumed_at_step"):
         jx.pop(k, None), jy.pop(k, None)
     assert jx == jy, f"line {i + 1}: {x} != {y}"
     # the numbers as text: the same digits (JSON prints doubles exactly)

@@ -13,15 +13,18 @@
 
 #include "winnow/experiment/experiment.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace winnow::runner {
 
 /// The JSON lines of a finished run as run() writes them: the samples, the straws that passed,
-/// then the result line (wall_s: the run's wall time).
+/// then the result line. wall_s is this process's wall time; a run resumed from a checkpoint at
+/// step resumed_at_step (0: not resumed) ran only the steps after it, so its steps_per_s counts those.
 [[nodiscard]] std::string result_lines(const experiment::ExperimentConfig& config,
-                                       const experiment::ExperimentResult& result, double wall_s);
+                                       const experiment::ExperimentResult& result, double wall_s,
+                                       std::uint64_t resumed_at_step = 0);
 
 /// Exit codes: 0 done, 1 failed while running, 2 bad arguments or bad scenario, 130 interrupted.
 int run(const std::vector<std::string>& args);
