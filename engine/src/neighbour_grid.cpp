@@ -9,7 +9,10 @@
 namespace winnow::engine {
 
 void NeighbourGrid::setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::array<bool, 3> periodic,
-                          double min_cell, std::size_t max_cells) {
+                          double reach, std::size_t max_cells, int stencil) {
+  m_stencil = std::max(1, stencil);
+  const double min_cell = reach / m_stencil;
+  max_cells *= static_cast<std::size_t>(m_stencil) * static_cast<std::size_t>(m_stencil) * static_cast<std::size_t>(m_stencil);
   std::array<double, 3> extent{};
   std::array<int, 3> cells{};
   for (int a = 0; a < 3; ++a) {
@@ -29,7 +32,7 @@ void NeighbourGrid::setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, 
     const auto ua = static_cast<std::size_t>(a);
     Axis& ax = m_axes[ua];
     ax.periodic = periodic[ua];
-    if (ax.periodic && cells[ua] < 3) cells[ua] = 1;
+    if (ax.periodic && cells[ua] < 2 * m_stencil + 1) cells[ua] = 1;
     ax.origin = lo[a];
     ax.length = extent[ua];
     ax.cells = cells[ua];
@@ -51,42 +54,6 @@ void NeighbourGrid::bin_cells(const std::uint32_t* cells, std::size_t count, int
   // Stable: items keep ascending order within a cell.
   stable_counting_sort(count, cell_count(), [cells](std::size_t i) { return cells[i]; }, m_cell_start, m_items, threads,
                        m_sort_scratch);
-}
-
-int NeighbourGrid::neighbour_cells(std::uint32_t cell, std::array<std::uint32_t, 27>& out) const {
-  const int nx = m_axes[0].cells, ny = m_axes[1].cells, nz = m_axes[2].cells;
-  const int c = static_cast<int>(cell);
-  const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-  int count = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    int z = cz + dz;
-    if (m_axes[2].periodic) {
-      if (nz == 1 && dz != 0) continue;
-      z = (z + nz) % nz;
-    } else if (z < 0 || z >= nz) {
-      continue;
-    }
-    for (int dy = -1; dy <= 1; ++dy) {
-      int y = cy + dy;
-      if (m_axes[1].periodic) {
-        if (ny == 1 && dy != 0) continue;
-        y = (y + ny) % ny;
-      } else if (y < 0 || y >= ny) {
-        continue;
-      }
-      for (int dx = -1; dx <= 1; ++dx) {
-        int x = cx + dx;
-        if (m_axes[0].periodic) {
-          if (nx == 1 && dx != 0) continue;
-          x = (x + nx) % nx;
-        } else if (x < 0 || x >= nx) {
-          continue;
-        }
-        out[static_cast<std::size_t>(count++)] = static_cast<std::uint32_t>((z * ny + y) * nx + x);
-      }
-    }
-  }
-  return count;
 }
 
 }  // namespace winnow::engine

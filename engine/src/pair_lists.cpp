@@ -14,6 +14,16 @@ namespace winnow::engine {
 
 // ---------------------------------------------------------------- the search
 
+namespace {
+// The segment grid's cells are half the segments' reach, its stencil ±2 cells: 15.6 reach³ of
+// candidates per row against 27 reach³ for ±1 cell of full width, the same rows (every pair within
+// reach is a candidate either way; the exact test decides and each row is sorted). Measured by
+// perf on workload (b) of winnow-bench (the same bits on all three): the segment rows cost 0.94–0.96×
+// the ±1 stencil's with ±2, 1.15–1.19× with ±3 (each (y, z) row of the stencil is one run of items,
+// and short runs cost more than the candidates they save). The sphere grid keeps ±1.
+constexpr int segment_stencil = 2;
+}  // namespace
+
 bool SearchScene::sphere_pair_near(std::size_t i, std::size_t j) const {
   const Vec3 d = period.minimum_image(spheres.x[i] - spheres.x[j]);
   const double reach = spheres.radius_m[i] + spheres.radius_m[j] + skin_m;
@@ -94,7 +104,7 @@ void SearchScene::setup_grids(NeighbourGrid& sgrid, NeighbourGrid& ggrid, std::v
   const std::array<bool, 3> per{period.periodic, period.periodic, false};
   sgrid.setup(lo, hi, per, 2.0 * r_max + skin_m, std::max<std::size_t>(2 * spheres.size() + 64, 64));
   const double seg_cell = std::max(2.0 * reach, reach + r_max) + skin_m;
-  ggrid.setup(lo, hi, per, seg_cell, std::max<std::size_t>(2 * ns + 64, 64));
+  ggrid.setup(lo, hi, per, seg_cell, std::max<std::size_t>(2 * ns + 64, 64), segment_stencil);
 }
 
 void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid, const std::vector<Vec3>& mids,
@@ -106,16 +116,13 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
   // the rows in order: the lists of a serial search, on any number of threads.
   const std::vector<std::uint32_t>& sitems = sgrid.items();
   auto sphere_row = [&](std::size_t i, std::vector<std::uint32_t>& row) {
-    std::array<std::uint32_t, 27> cells{};
-    const int nc = sgrid.neighbour_cells(sgrid.cell_of(sx[i]), cells);
     const std::size_t row_begin = row.size();
-    for (int c = 0; c < nc; ++c) {
-      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
-      for (std::uint32_t k = sgrid.begin(cell); k < sgrid.end(cell); ++k) {
+    sgrid.for_each_neighbour_run(sgrid.cell_of(sx[i]), [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t j = sitems[k];
         if (j > i && sphere_pair_near(i, j)) row.push_back(j);
       }
-    }
+    });
     std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
   };
   build_rows(n, sphere_row, out.ss_start, out.ss_j, threads, out.blocks);
@@ -147,29 +154,23 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
   constexpr double bound_margin = 1.0 + 1e-9;  // keep borderline pairs for the exact test
   const std::vector<std::uint32_t>& gitems = ggrid.items();
   auto sphere_segment_row = [&](std::size_t i, std::vector<std::uint32_t>& row) {
-    std::array<std::uint32_t, 27> cells{};
-    const int nc = ggrid.neighbour_cells(ggrid.cell_of(sx[i]), cells);
     const std::size_t row_begin = row.size();
-    for (int c = 0; c < nc; ++c) {
-      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
-      for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
+    ggrid.for_each_neighbour_run(ggrid.cell_of(sx[i]), [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t g = gitems[k];
         const double far = (spheres.radius_m[i] + bound[g] + skin_m) * bound_margin;
         if (period.minimum_image(sx[i] - mids[g]).squaredNorm() > far * far) continue;
         if (sphere_segment_near(i, g)) row.push_back(g);
       }
-    }
+    });
     std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
   };
   build_rows(n, sphere_segment_row, out.sg_start, out.sg_seg, threads, out.blocks);
   auto segment_row = [&](std::size_t gi, std::vector<std::uint32_t>& row) {
     const auto g = static_cast<std::uint32_t>(gi);
-    std::array<std::uint32_t, 27> cells{};
-    const int nc = ggrid.neighbour_cells(ggrid.cell_of(mids[g]), cells);
     const std::size_t row_begin = row.size();
-    for (int c = 0; c < nc; ++c) {
-      const std::uint32_t cell = cells[static_cast<std::size_t>(c)];
-      for (std::uint32_t k = ggrid.begin(cell); k < ggrid.end(cell); ++k) {
+    ggrid.for_each_neighbour_run(ggrid.cell_of(mids[g]), [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t h = gitems[k];
         if (h <= g) continue;
         const double far = (bound[g] + bound[h] + skin_m) * bound_margin;
@@ -179,7 +180,7 @@ void SearchScene::search(const NeighbourGrid& sgrid, const NeighbourGrid& ggrid,
         if ((dm.cwiseAbs() - box).maxCoeff() > 0.0) continue;
         if (segment_pair_near(g, h)) row.push_back(h);
       }
-    }
+    });
     std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
   };
   build_rows(ns, segment_row, out.gg_start, out.gg_b, threads, out.blocks);

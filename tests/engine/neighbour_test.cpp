@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The cell-grid + skin neighbour search against brute force over all pairs, on random scenes of
 // spheres and straws, with walls and with periodic sides (HOOMD's list-vs-brute-force test), on
-// 1, 2 and 3 threads (the parallel search); and the grid's parallel binning against a serial
-// stable sort.
+// 1, 2 and 3 threads (the parallel search); the grid's parallel binning against a serial
+// stable sort; and the cells its stencil visits against their definition.
 #include "scenes.hpp"
 
 #include "winnow/engine/neighbour_grid.hpp"
@@ -135,6 +135,63 @@ TEST(NeighbourGrid, BinningEqualsAStableSortByCellOnAnyThreadCount) {
       EXPECT_EQ(grid.end(static_cast<std::uint32_t>(grid.cell_count() - 1)), count);
       for (std::uint32_t cell = 0; cell < grid.cell_count(); ++cell) {
         for (std::uint32_t k = grid.begin(cell); k < grid.end(cell); ++k) ASSERT_EQ(grid.cell_of(points[grid.items()[k]]), cell);
+      }
+    }
+  }
+}
+
+// The stencil's runs of items against its definition: for every cell, the cells whose index
+// differs by at most `stencil` along each axis (by the shorter way round on a periodic axis),
+// each once. One point at the centre of every cell, so an item is a cell. Grids of bounded and
+// periodic axes, with cell counts below, at and above 2·stencil + 1 (a periodic axis with fewer
+// becomes one cell: no cell may be visited twice through the wrap).
+TEST(NeighbourGrid, TheStencilsRunsVisitEveryCellWithinReachOnce) {
+  for (int stencil : {1, 2, 3}) {
+    for (const std::array<bool, 3> periodic : {std::array<bool, 3>{false, false, false}, std::array<bool, 3>{true, true, false}}) {
+      // Multiples of the cell width 0.125 (exact in binary): 8, 5, 3 cells along x, 4, 6, 4 along y.
+      for (const Eigen::Vector3d& extent : {Eigen::Vector3d(1.0, 0.5, 0.25), Eigen::Vector3d(0.625, 0.75, 1.125), Eigen::Vector3d(0.375, 0.5, 0.125)}) {
+        SCOPED_TRACE(testing::Message() << "stencil " << stencil << ", periodic " << periodic[0] << ", extent "
+                                        << extent.transpose());
+        NeighbourGrid grid;
+        grid.setup(Eigen::Vector3d::Zero(), extent, periodic, 0.125 * stencil, 100000, stencil);
+        std::array<int, 3> n{};
+        for (int a = 0; a < 3; ++a) {
+          n[static_cast<std::size_t>(a)] = grid.axis(a).cells;
+          // Cells reach / stencil = 0.125 wide; a periodic axis too short for the stencil is one cell.
+          const int full = static_cast<int>(extent[a] / 0.125);
+          const bool collapsed = periodic[static_cast<std::size_t>(a)] && full < 2 * stencil + 1;
+          EXPECT_EQ(n[static_cast<std::size_t>(a)], collapsed ? 1 : std::max(1, full)) << "axis " << a;
+        }
+        std::vector<Eigen::Vector3d> centres;
+        std::vector<std::array<int, 3>> index;
+        for (int z = 0; z < n[2]; ++z) {
+          for (int y = 0; y < n[1]; ++y) {
+            for (int x = 0; x < n[0]; ++x) {
+              const std::array<int, 3> c{x, y, z};
+              Eigen::Vector3d p;
+              for (int a = 0; a < 3; ++a) p[a] = (c[static_cast<std::size_t>(a)] + 0.5) * extent[a] / n[static_cast<std::size_t>(a)];
+              centres.push_back(p);
+              index.push_back(c);
+            }
+          }
+        }
+        grid.bin(centres.data(), centres.size(), 1);
+        for (std::uint32_t cell = 0; cell < grid.cell_count(); ++cell) {
+          std::vector<int> visits(centres.size(), 0);
+          grid.for_each_neighbour_run(cell, [&](std::uint32_t begin, std::uint32_t end) {
+            for (std::uint32_t k = begin; k < end; ++k) ++visits[grid.items()[k]];
+          });
+          for (std::size_t other = 0; other < centres.size(); ++other) {
+            bool within = true;
+            for (int a = 0; a < 3; ++a) {
+              const auto ua = static_cast<std::size_t>(a);
+              int d = std::abs(index[cell][ua] - index[other][ua]);
+              if (periodic[ua]) d = std::min(d, n[ua] - d);
+              within = within && d <= stencil;
+            }
+            ASSERT_EQ(visits[other], within ? 1 : 0) << "cell " << cell << ", other " << other;
+          }
+        }
       }
     }
   }

@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// A uniform cell grid for the neighbour search: cells at least `min_cell` wide, so every pair
-// closer than that lies in the same or in adjacent cells (27-cell stencil). Items are binned by a
+// A uniform cell grid for the neighbour search: cells at least reach / stencil wide, so every
+// pair closer than `reach` lies within `stencil` cells of each other along each axis (a stencil of
+// (2·stencil + 1)³ cells: 27 for stencil 1; 125 for stencil 2, whose cells of half the width hold
+// 15.6 reach³ of candidates against 27 reach³). Items are binned by a
 // reference point (sphere centre, segment midpoint) with a stable counting sort in parallel
 // whose result does not depend on the thread count (ordered_parallel.hpp): O(N + threads·cells),
 // no allocation once the buffers have grown. Axes are either bounded (points outside are clamped
 // into the edge cells, which keeps the search correct) or periodic (points wrap; a periodic axis
-// with fewer than 3 cells becomes a single cell so no pair is found twice). The number of cells
-// is capped near the number of items, widening cells where the bodies are spread thin, so the
-// grid's memory stays per body.
+// with fewer than 2·stencil + 1 cells becomes a single cell so no pair is found twice). The number of cells
+// is capped near the number of items times the stencil's cells per reach³, widening cells where the
+// bodies are spread thin, so the grid's memory stays per body.
 
 #include <Eigen/Core>
 
@@ -41,9 +43,9 @@ class NeighbourGrid {
   };
 
   /// Lays the grid over [lo, hi] (periodic axes: over [lo, lo + period)) with cells at least
-  /// min_cell wide and at most about max_cells cells in all.
-  void setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::array<bool, 3> periodic, double min_cell,
-             std::size_t max_cells);
+  /// reach / stencil wide and at most about max_cells · stencil³ cells in all.
+  void setup(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::array<bool, 3> periodic, double reach,
+             std::size_t max_cells, int stencil = 1);
 
   /// Bins items by their points with `threads` threads; afterwards the items of each cell are
   /// listed in ascending index order (the same lists for any thread count).
@@ -65,8 +67,51 @@ class NeighbourGrid {
   [[nodiscard]] std::uint32_t end(std::uint32_t cell) const { return m_cell_start[cell + 1]; }
   [[nodiscard]] const std::vector<std::uint32_t>& items() const { return m_items; }
 
-  /// The (up to 27) distinct cells adjacent to or equal to `cell`, written to out; returns count.
-  int neighbour_cells(std::uint32_t cell, std::array<std::uint32_t, 27>& out) const;
+  /// Calls f(begin, end) for the items of every cell within the stencil of `cell` (each cell
+  /// once), as runs [begin, end) into items(): the cells of one (y, z) row of the stencil are
+  /// adjacent in items(), so a row is one run, or two where it wraps a periodic side.
+  template <class F>
+  void for_each_neighbour_run(std::uint32_t cell, F&& f) const {
+    const int nx = m_axes[0].cells, ny = m_axes[1].cells, nz = m_axes[2].cells;
+    const int c = static_cast<int>(cell);
+    const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    const int k = m_stencil;
+    // The x runs of a row: [x0, x1] clipped, or wrapped into at most two pieces.
+    int xr[2][2]{};
+    int runs = 0;
+    if (nx == 1) {
+      xr[0][0] = xr[0][1] = 0, runs = 1;
+    } else if (!m_axes[0].periodic) {
+      xr[0][0] = cx - k < 0 ? 0 : cx - k, xr[0][1] = cx + k >= nx ? nx - 1 : cx + k, runs = 1;
+    } else if (cx - k < 0) {
+      xr[0][0] = 0, xr[0][1] = cx + k, xr[1][0] = cx - k + nx, xr[1][1] = nx - 1, runs = 2;
+    } else if (cx + k >= nx) {
+      xr[0][0] = cx - k, xr[0][1] = nx - 1, xr[1][0] = 0, xr[1][1] = cx + k - nx, runs = 2;
+    } else {
+      xr[0][0] = cx - k, xr[0][1] = cx + k, runs = 1;
+    }
+    const int kz = nz == 1 ? 0 : k, ky = ny == 1 ? 0 : k;
+    for (int dz = -kz; dz <= kz; ++dz) {
+      int z = cz + dz;
+      if (m_axes[2].periodic) {
+        z = (z + nz) % nz;
+      } else if (z < 0 || z >= nz) {
+        continue;
+      }
+      for (int dy = -ky; dy <= ky; ++dy) {
+        int y = cy + dy;
+        if (m_axes[1].periodic) {
+          y = (y + ny) % ny;
+        } else if (y < 0 || y >= ny) {
+          continue;
+        }
+        const int row = (z * ny + y) * nx;
+        for (int r = 0; r < runs; ++r) {
+          f(m_cell_start[static_cast<std::size_t>(row + xr[r][0])], m_cell_start[static_cast<std::size_t>(row + xr[r][1] + 1)]);
+        }
+      }
+    }
+  }
   /// Cells overlapping the box [lo, hi] (clamped or wrapped); calls f(cell) once per cell.
   template <class F>
   void for_cells_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
@@ -104,6 +149,7 @@ class NeighbourGrid {
 
  private:
   std::array<Axis, 3> m_axes{};
+  int m_stencil = 1;
   std::vector<std::uint32_t> m_cell_start;
   std::vector<std::uint32_t> m_items;
   std::vector<std::uint32_t> m_cells;
