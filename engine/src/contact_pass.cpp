@@ -230,6 +230,7 @@ void separate(std::uint8_t& active, History&... history) {
 // ---------------------------------------------------------------- forces
 
 void compute_forces_team(SimulationState& s, double t_force, double history_dt) {
+  const int team = team_size();
   const Vec3 g = s.g_effective(t_force);
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
@@ -363,13 +364,15 @@ void compute_forces_team(SimulationState& s, double t_force, double history_dt) 
     // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
     //    lie anywhere in the list) the hand-over at joints, then the forces.
     const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
-#pragma omp for schedule(static, segment_pair_chunk)
+#pragma omp for schedule(static, segment_pair_chunk) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
       const auto p = static_cast<std::size_t>(pp);
       segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
     }
-#pragma omp for schedule(static, segment_pair_chunk)
+    s.barrier.arrive_and_wait(team);
+#pragma omp for schedule(static, segment_pair_chunk) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
+    s.barrier.arrive_and_wait(team);
 #pragma omp for schedule(static, segment_pair_chunk) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
       const auto p = static_cast<std::size_t>(pp);
@@ -398,7 +401,7 @@ void compute_forces_team(SimulationState& s, double t_force, double history_dt) 
   }
 
   // Stages 1–3 fill disjoint buffers (nowait); the gathers below read all of them.
-#pragma omp barrier
+  s.barrier.arrive_and_wait(team);
   // 4. spheres: body forces, walls and bars, and the gather of their pairs in list order.
   //    (nowait: stages 5–6 touch only straw data.)
 #pragma omp for schedule(static) nowait

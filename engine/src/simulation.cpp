@@ -88,7 +88,7 @@ void Simulation::step(double dt_s, Observer* observer) {
   bool drift_ran_away = false;
   bool kick_ran_away = false;
   const bool lists_stale = s.need_rebuild;
-  auto must_rebuild = [&] { return lists_stale || max_d2 > half_skin * half_skin; };
+  auto must_rebuild = [&](double d2) { return lists_stale || d2 > half_skin * half_skin; };
   auto forces_and_kick = [&] {  // the team's part after the drift (and the rebuild, if any)
     bool bad = false;
     compute_forces_team(s, t_new, dt_s);
@@ -98,22 +98,30 @@ void Simulation::step(double dt_s, Observer* observer) {
       kick_ran_away = true;
     }
   };
+  s.team_d2.resize(static_cast<std::size_t>(s.threads));
+  s.team_bad.resize(static_cast<std::size_t>(s.threads));
 #pragma omp parallel num_threads(s.threads)
   {
+    const int team = team_size();
+    const auto rank = static_cast<std::size_t>(team_rank());
     double my_d2 = 0.0;
     bool my_bad = false;
     kick_drift(s, dt_s, my_d2, my_bad);
-#pragma omp critical(winnow_step_drift)
-    {
-      max_d2 = std::max(max_d2, my_d2);
-      drift_ran_away = drift_ran_away || my_bad;
+    s.team_d2[rank] = my_d2;
+    s.team_bad[rank] = my_bad ? 1 : 0;
+    s.barrier.arrive_and_wait(team);
+    // Every thread reduces the same slots, so every thread takes the same branch.
+    double d2 = 0.0;
+    bool bad = false;
+    for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
+      d2 = std::max(d2, s.team_d2[t]);
+      bad = bad || s.team_bad[t] != 0;
     }
-#pragma omp barrier
-    // Nobody writes max_d2 or drift_ran_away from here on: every thread takes the same branch.
-    if (!drift_ran_away && !must_rebuild()) forces_and_kick();
+    if (rank == 0) max_d2 = d2, drift_ran_away = bad;  // read after the region only
+    if (!bad && !must_rebuild(d2)) forces_and_kick();
   }
   if (drift_ran_away) fail_unstable(s, dt_s);
-  if (must_rebuild()) {
+  if (must_rebuild(max_d2)) {
     s.rebuild();
 #pragma omp parallel num_threads(s.threads)
     forces_and_kick();

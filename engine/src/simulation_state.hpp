@@ -9,12 +9,14 @@
 #include "pair_lists.hpp"
 #include "sphere_store.hpp"
 #include "straw_store.hpp"
+#include "team_barrier.hpp"
 #include "winnow/engine/box.hpp"
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/contact_law.hpp"
 
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace winnow::engine {
 
@@ -47,6 +49,12 @@ struct SimulationState {
   SphereStore spheres;
   StrawStore straws;
   PairLists pairs;
+
+  // The step's team: its barrier, and each thread's largest squared drift and run-away flag of
+  // the step's drift (slot = thread number; read by every thread after the barrier).
+  TeamBarrier barrier;
+  std::vector<double> team_d2;
+  std::vector<std::uint8_t> team_bad;
 
   /// Gravity plus the box's inertial force per unit mass at time t (the box frame).
   [[nodiscard]] Vec3 g_effective(double t) const {

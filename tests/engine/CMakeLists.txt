@@ -31,6 +31,12 @@ foreach(_t IN LISTS _winnow_engine_tests)
   # free cores than that, spinning OpenMP threads would take 10x longer (bench/RESULTS.md).
   gtest_discover_tests(engine_${_t} PROPERTIES LABELS "unit" ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
 endforeach()
+# The step's barrier is internal to the engine (engine/src), header-only.
+add_executable(engine_team_barrier_test team_barrier_test.cpp)
+target_include_directories(engine_team_barrier_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(engine_team_barrier_test PRIVATE GTest::gtest_main)
+winnow_target_defaults(engine_team_barrier_test)
+gtest_discover_tests(engine_team_barrier_test PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60 TIMEOUT 60)
 
 # The engine is pure computation: no logging, HDF5, DDS or stream I/O includes (STYLE §2).
 add_test(NAME engine_purity
