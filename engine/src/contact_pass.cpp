@@ -364,16 +364,16 @@ void compute_forces_team(SimulationState& s, double t_force, double history_dt) 
     // 3. segment–segment pairs: every pair's contact first, then (the neighbours of a pair
     //    lie anywhere in the list) the hand-over at joints, then the forces.
     const auto nq = static_cast<std::ptrdiff_t>(pl.gg_a.size());
-#pragma omp for schedule(static, segment_pair_chunk) nowait
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
       const auto p = static_cast<std::size_t>(pp);
       segment_pair(s, pl.gg_a[p], pl.gg_b[p], pl.gg_contact[p]);
     }
     s.barrier.arrive_and_wait(team);
-#pragma omp for schedule(static, segment_pair_chunk) nowait
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) hand_over_segment_pair(pl, st, static_cast<std::size_t>(pp));
     s.barrier.arrive_and_wait(team);
-#pragma omp for schedule(static, segment_pair_chunk) nowait
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t pp = 0; pp < nq; ++pp) {
       const auto p = static_cast<std::size_t>(pp);
       const std::uint32_t sa = pl.gg_a[p], sb = pl.gg_b[p];
@@ -545,7 +545,7 @@ void compute_forces_team(SimulationState& s, double t_force, double history_dt) 
     // 6. straws, one at a time: its segments (5.), then the node forces = gravity + external +
     //    contacts + internal springs. (nowait: what follows in the team reads only the forces of
     //    its own share, integrator.hpp; the end of the parallel region is the barrier.)
-#pragma omp for schedule(static, straw_chunk) nowait
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
       const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
       const std::uint32_t first = m.first_node;

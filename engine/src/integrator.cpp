@@ -36,7 +36,7 @@ void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
   // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
   // the joints and the spins through the torsion springs (implicit), which read only the
   // straw's own nodes: no barrier between the two.
-#pragma omp for schedule(static, straw_chunk) nowait
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
     const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
     const std::uint32_t first = m.first_node;
@@ -73,9 +73,9 @@ void kick(SimulationState& s, double dt_step, bool& bad) {
     const double r = sp.radius_m[i];
     bad |= !(sp.v[i].squaredNorm() <= limit2 && (r * r) * sp.w[i].squaredNorm() <= limit2);
   }
-  // Straws in the chunks of the other straw loops (simulation_state.hpp). (nowait: the end of
+  // Straws in the blocks of the other straw loops (simulation_state.hpp). (nowait: the end of
   // the step's parallel region waits for every thread.)
-#pragma omp for schedule(static, straw_chunk) nowait
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t kk = 0; kk < nki; ++kk) {
     const StrawModel& m = st.models[static_cast<std::size_t>(kk)];
     for (std::uint32_t j = m.first_node; j < m.first_node + m.node_count; ++j) {

@@ -15,8 +15,8 @@ namespace winnow::engine {
 // kick_drift and kick are the team's part of the step: every thread of the step's parallel
 // region (Simulation::step) calls them, and their loops are shared among the team (orphaned
 // `omp for ... nowait`, no barrier at their end). Each thread's share of a loop is the same in
-// every such loop over the same bodies (schedule(static), the same count and chunk: OpenMP
-// gives the same iterations to the same thread), so kick reads only forces that the same thread
+// every such loop over the same bodies (schedule(static) over the same count: OpenMP gives
+// the same iterations to the same thread), so kick reads only forces that the same thread
 // wrote in compute_forces_team, and needs no barrier after it.
 
 /// First half kick and drift of this thread's share. Raises max_d2 to the largest squared

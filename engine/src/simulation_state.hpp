@@ -20,14 +20,16 @@
 
 namespace winnow::engine {
 
-// Work sharing of the straw loops (kick_drift, compute_forces, kick): straws go to the threads
-// round-robin in chunks of `straw_chunk` (schedule(static, straw_chunk)), segment pairs in chunks
-// of `segment_pair_chunk`. The fill lays straws from the floor up and the pair list follows the
-// straws, so halves would give one thread the bed's floor and bar contacts; the same chunks in
-// every straw loop keep a straw's nodes with one thread from loop to loop. Each item writes only
-// its own slots, so the chunking does not change a bit of the result.
-inline constexpr int straw_chunk = 16;
-inline constexpr int segment_pair_chunk = 256;
+// Work sharing: every loop of the step over spheres, straws or segment pairs gives each thread one
+// contiguous block (schedule(static)). The fill lays straws from the floor up and the pair list
+// follows the straws, so a block is a layer of the bed: a thread's straws meet mostly its own
+// straws, and the cache lines it writes (positions, velocities, forces) are seldom read by the
+// other core. Round-robin chunks of 16 straws, which evened out the floor's bar contacts, had
+// every straw's neighbours half on the other core: in an hour when this VM's two vCPUs shared
+// cache lines slowly, workload (c) at 2 threads took 1.43× the CPU time of blocks and 1.33×
+// their wall time; when they shared them fast, the two were equal on the 0.2 m beds and blocks
+// 3 % behind on the 0.3 m one (the floor's extra work on one thread). bench/RESULTS.md, "Contiguous blocks". Each item
+// writes only its own slots, so the sharing does not change a bit of the result.
 
 struct SimulationState {
   SimulationConfig config;
