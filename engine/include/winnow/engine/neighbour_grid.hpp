@@ -91,20 +91,14 @@ class NeighbourGrid {
       xr[0][0] = cx - k, xr[0][1] = cx + k, runs = 1;
     }
     const int kz = nz == 1 ? 0 : k, ky = ny == 1 ? 0 : k;
+    // A cell index along a y or z axis: wrapped where it is periodic, −1 outside a walled one.
+    auto wrap = [](int i, int n, bool periodic) { return periodic ? (i + n) % n : (i < 0 || i >= n ? -1 : i); };
     for (int dz = -kz; dz <= kz; ++dz) {
-      int z = cz + dz;
-      if (m_axes[2].periodic) {
-        z = (z + nz) % nz;
-      } else if (z < 0 || z >= nz) {
-        continue;
-      }
+      const int z = wrap(cz + dz, nz, m_axes[2].periodic);
+      if (z < 0) continue;
       for (int dy = -ky; dy <= ky; ++dy) {
-        int y = cy + dy;
-        if (m_axes[1].periodic) {
-          y = (y + ny) % ny;
-        } else if (y < 0 || y >= ny) {
-          continue;
-        }
+        const int y = wrap(cy + dy, ny, m_axes[1].periodic);
+        if (y < 0) continue;
         const int row = (z * ny + y) * nx;
         for (int r = 0; r < runs; ++r) {
           f(m_cell_start[static_cast<std::size_t>(row + xr[r][0])], m_cell_start[static_cast<std::size_t>(row + xr[r][1] + 1)]);
