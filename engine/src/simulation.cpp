@@ -62,6 +62,8 @@ Simulation::Simulation(SimulationConfig config) : m_state(std::make_unique<Simul
   s.box = Box(s.config.box);
   s.dt = s.config.integration.dt_s;
   s.threads = s.config.integration.threads;
+  s.team_d2.resize(static_cast<std::size_t>(s.threads));
+  s.team_bad.resize(static_cast<std::size_t>(s.threads));
   s.skin = s.config.integration.neighbour_skin_m;
   s.period = {s.config.box.lateral == LateralBoundary::periodic, s.config.box.length_x_m, s.config.box.length_y_m};
   for (const SphereSpec& sp : s.config.spheres) add_sphere(s, sp);
@@ -98,8 +100,6 @@ void Simulation::step(double dt_s, Observer* observer) {
       kick_ran_away = true;
     }
   };
-  s.team_d2.resize(static_cast<std::size_t>(s.threads));
-  s.team_bad.resize(static_cast<std::size_t>(s.threads));
 #pragma omp parallel num_threads(s.threads)
   {
     const int team = team_size();

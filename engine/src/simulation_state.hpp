@@ -28,8 +28,9 @@ namespace winnow::engine {
 // every straw's neighbours half on the other core: in an hour when this VM's two vCPUs shared
 // cache lines slowly, workload (c) at 2 threads took 1.43× the CPU time of blocks and 1.33×
 // their wall time; when they shared them fast, the two were equal on the 0.2 m beds and blocks
-// 3 % behind on the 0.3 m one (the floor's extra work on one thread). bench/RESULTS.md, "Contiguous blocks". Each item
-// writes only its own slots, so the sharing does not change a bit of the result.
+// 3 % behind on the 0.3 m one (the floor's extra work on one thread). bench/RESULTS.md,
+// "Contiguous blocks". Each item writes only its own slots, so the sharing does not change a bit
+// of the result.
 
 struct SimulationState {
   SimulationConfig config;
@@ -53,7 +54,8 @@ struct SimulationState {
   PairLists pairs;
 
   // The step's team: its barrier, and each thread's largest squared drift and run-away flag of
-  // the step's drift (slot = thread number; read by every thread after the barrier).
+  // the step's drift (slot = thread number, `threads` slots sized at construction; read by every
+  // thread after the barrier).
   TeamBarrier barrier;
   std::vector<double> team_d2;
   std::vector<std::uint8_t> team_bad;

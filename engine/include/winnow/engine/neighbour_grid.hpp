@@ -3,13 +3,13 @@
 // A uniform cell grid for the neighbour search: cells at least reach / stencil wide, so every
 // pair closer than `reach` lies within `stencil` cells of each other along each axis (a stencil of
 // (2·stencil + 1)³ cells: 27 for stencil 1; 125 for stencil 2, whose cells of half the width hold
-// 15.6 reach³ of candidates against 27 reach³). Items are binned by a
-// reference point (sphere centre, segment midpoint) with a stable counting sort in parallel
-// whose result does not depend on the thread count (ordered_parallel.hpp): O(N + threads·cells),
-// no allocation once the buffers have grown. Axes are either bounded (points outside are clamped
-// into the edge cells, which keeps the search correct) or periodic (points wrap; a periodic axis
-// with fewer than 2·stencil + 1 cells becomes a single cell so no pair is found twice). The number of cells
-// is capped near the number of items times the stencil's cells per reach³, widening cells where the
+// 15.6 reach³ of candidates against 27 reach³). Items are binned by a reference point (sphere
+// centre, segment midpoint) with a stable counting sort in parallel whose result does not depend
+// on the thread count (ordered_parallel.hpp): O(N + threads·cells), no allocation once the
+// buffers have grown. Axes are either bounded (points outside are clamped into the edge cells,
+// which keeps the search correct) or periodic (points wrap; a periodic axis with fewer than
+// 2·stencil + 1 cells becomes a single cell so no pair is found twice). The number of cells is
+// capped near the number of items times the stencil's cells per reach³, widening cells where the
 // bodies are spread thin, so the grid's memory stays per body.
 
 #include <Eigen/Core>
