@@ -171,9 +171,7 @@ std::vector<engine::SphereSpec> grain_layer(const ExperimentConfig& config, std:
   const auto& c = config.crop;
   const auto& s = config.settings;
   const double r_max = max_grain_radius_m(c);
-  const double pitch = 2.0 * r_max * 1.15;
-  const auto nx = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_x_m - 2.0 * r_max) / pitch));
-  const auto ny = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_y_m - 2.0 * r_max) / pitch));
+  const auto [pitch, nx, ny] = grain_lattice(config);
   const double jitter = 0.5 * (pitch - 2.0 * r_max);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   // Cells of the lattice are taken in a seeded random order so that a partial layer is spread out.
@@ -261,13 +259,26 @@ double fill_height_m(const ExperimentConfig& config) {
   return top + config.crop.straw_radius_m;
 }
 
-double grain_layer_height_m(const ExperimentConfig& config) {
-  // As grain_layer lays it: the lowest centre 1.1 r_max above the straw, one pitch per level.
+GrainLattice grain_lattice(const ExperimentConfig& config) {
   const auto& s = config.settings;
   const double r_max = max_grain_radius_m(config.crop);
-  const double pitch = 2.0 * r_max * 1.15;
-  const auto nx = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_x_m - 2.0 * r_max) / pitch));
-  const auto ny = std::max<std::size_t>(1, static_cast<std::size_t>((s.box_length_y_m - 2.0 * r_max) / pitch));
+  GrainLattice lattice;
+  lattice.pitch_m = 2.0 * r_max * 1.15;
+  const auto across = [&](double length_m) {
+    // 1e15 sites a side at most: a cast of a larger (or NaN) ratio to an integer is undefined.
+    const double n = (length_m - 2.0 * r_max) / lattice.pitch_m;
+    if (!(n >= 1.0)) return std::size_t{1};  // NaN too
+    return n < 1e15 ? static_cast<std::size_t>(n) : static_cast<std::size_t>(1e15);
+  };
+  lattice.nx = across(s.box_length_x_m);
+  lattice.ny = across(s.box_length_y_m);
+  return lattice;
+}
+
+double grain_layer_height_m(const ExperimentConfig& config) {
+  // As grain_layer lays it: the lowest centre 1.1 r_max above the straw, one pitch per level.
+  const double r_max = max_grain_radius_m(config.crop);
+  const auto [pitch, nx, ny] = grain_lattice(config);
   const std::size_t levels = (body_count(config).kernels + nx * ny - 1) / (nx * ny);
   return 1.1 * r_max + static_cast<double>(levels > 0 ? levels - 1 : 0) * pitch + r_max;
 }
@@ -406,6 +417,10 @@ TimeStep time_step(const ValidExperiment& checked) {
   const double wanted = s.dt_s > 0.0 ? s.dt_s : out.limits.dt_s();
   const double steps = std::ceil(s.sample_interval_s / wanted - 1e-9);
   out.dt_s = s.sample_interval_s / steps;
+  // The 1e-9 keeps a requested interval / n at n steps despite its rounding, but lets a quotient
+  // just above an integer round to a step a few ulps above `wanted`, which the engine refuses
+  // (decode_fuzz): then one step more. Validation bounds the steps (min_time_step_s), so +1 counts.
+  if (out.dt_s > wanted) out.dt_s = s.sample_interval_s / (steps + 1.0);
   out.shortest_contact_steps = out.limits.shortest_contact_s / out.dt_s;
   return out;
 }

@@ -25,6 +25,21 @@ namespace winnow::experiment::detail {
 /// settled or tapped (FillMethod): the fill itself is laid (tens of milliseconds for the
 /// presets), nothing is estimated.
 [[nodiscard]] double fill_height_m(const ExperimentConfig& config);
+/// The square lattice the grain layer is laid on (one kernel per site and level): its pitch
+/// (2.3 r_max) and its sites across the box. Saturated, so that a kernel of 5e-324 m still gives a
+/// count (validation refuses more than max_grain_lattice_sites).
+struct GrainLattice {
+  double pitch_m = 0.0;
+  std::size_t nx = 1, ny = 1;
+  [[nodiscard]] double sites() const { return static_cast<double>(nx) * static_cast<double>(ny); }
+};
+[[nodiscard]] GrainLattice grain_lattice(const ExperimentConfig& config);
+/// The most sites a level of the grain layer may have: laying it holds and shuffles every site
+/// (8 bytes each), whatever the kernel count. 10⁷ sites (80 MB) is a kernel of r_max ≥ 0.14 mm in
+/// a 1 m × 1 m box, 0.04 mm in the default 0.3 m box, 0.014 mm in the small preset's 0.1 m box:
+/// smaller than any cereal, seed or grain the model is for (wheat's r is 1.7–2 mm), and far below
+/// the 2·10⁹ sites (15 GB) of a 1 µm kernel, which stopped a server (test bus_fuzz, seed 1).
+inline constexpr double max_grain_lattice_sites = 1e7;
 /// Height of the grain layer grain_release lays above the highest straw point.
 [[nodiscard]] double grain_layer_height_m(const ExperimentConfig& config);
 /// The engine's time-step limits (engine::time_step_limits: dt_safety_factor × the critical step,

@@ -171,6 +171,16 @@ std::vector<ConfigError> problems(const ExperimentConfig& config, const BodyLimi
   if (2.0 * max_grain_radius_m(c) * 1.15 + 2.0 * max_grain_radius_m(c) > fit) {
     check.fail("crop.grain_radius_m", c.grain_radius_m, "small enough that a kernel fits in the box");
   }
+  if (const GrainLattice lattice = grain_lattice(config); lattice.sites() > max_grain_lattice_sites) {
+    // sites ≈ Lx·Ly / pitch², pitch = 2.3 r_max: the smallest r_max with at most the maximum
+    const double smallest = std::sqrt(s.box_length_x_m * s.box_length_y_m / max_grain_lattice_sites) / 2.3;
+    check.fail("crop.grain_radius_m", c.grain_radius_m,
+               "a largest kernel radius of about " + number_text(smallest) + " m or more in this " +
+                   number_text(s.box_length_x_m) + " × " + number_text(s.box_length_y_m) +
+                   " m box: the grain layer is laid on a lattice of at most " + number_text(max_grain_lattice_sites) +
+                   " sites a level, and this one has " + std::to_string(lattice.nx) + " × " +
+                   std::to_string(lattice.ny));
+  }
   if (body_count(config).straws < 1) {
     check.fail("settings.straw_area_density_kg_per_m2", s.straw_area_density_kg_per_m2,
                "enough for at least one straw (" + number_text(straw_mass_kg(c) / footprint_m2(s)) + " kg/m²)");
@@ -199,7 +209,20 @@ std::vector<ConfigError> problems(const ExperimentConfig& config, const BodyLimi
 
   // The engine's time-step limits on a representative scene, under our field's name.
   const engine::TimeStepLimits limits = time_step_limits(config);
-  if (s.dt_s > limits.dt_s()) {
+  // Below 1e-12 s (three orders under the stiffest, lightest real grain contact) a run would never
+  // end, and a step of 0 s (an infinite stiffness, a vanishing mass) or 1e-155 s is refused by the
+  // engine as the run starts (decode_fuzz): a requested step, or the crop set's limit, under it
+  // is refused here.
+  constexpr double min_time_step_s = 1e-12;
+  if (s.dt_s > 0.0 && s.dt_s < min_time_step_s) {
+    check.fail("settings.dt_s", s.dt_s, "0 (choose) or at least " + number_text(min_time_step_s) + " s");
+  } else if (!(limits.dt_s() >= min_time_step_s)) {
+    check.fail("settings.dt_s", s.dt_s,
+               "a crop set whose time step is at least " + number_text(min_time_step_s) + " s; this one's is " +
+                   number_text(limits.dt_s()) + " s (the stable step " + number_text(limits.stable_dt_s) + " s: " +
+                   limits.stable_limited_by + "; the shortest contact " + number_text(limits.shortest_contact_s) +
+                   " s: " + limits.contact_limited_by + "): its stiffnesses and masses are not of a crop");
+  } else if (s.dt_s > limits.dt_s()) {
     check.fail("settings.dt_s", s.dt_s,
                "≤ " + number_text(limits.dt_s()) + " s for this crop set (0 = choose): the smaller of the stable step " +
                    number_text(limits.stable_dt_s) + " s (" + limits.stable_limited_by + ") and the shortest contact " +

@@ -128,6 +128,25 @@ TEST(Validation, BoxLowerThanTheRealFillIsRejected) {
   EXPECT_EQ(only_error_field(full), "settings.box_height_m");
 }
 
+// The grain layer is laid on a lattice of 2.3 r_max pitch across the box, every site held and
+// shuffled whatever the kernel count: a 1 µm kernel in the small preset's 0.1 m box is 43 477²
+// sites (15 GB), which stopped a server (test bus_fuzz, seed 1). Refused with its field, and the
+// smallest radius the bound allows; a 20 µm kernel (4 347², under the 10⁷ bound) is not.
+TEST(Validation, AKernelSoSmallThatItsLatticeFillsTheMemoryIsRejected) {
+  auto config = *preset("small");
+  config.crop.grain_radius_m = 1e-6;
+  EXPECT_EQ(only_error_field(config), "crop.grain_radius_m");
+  const std::string message = validate(config).errors()[0].message();
+  EXPECT_NE(message.find("43477 × 43477"), std::string::npos) << message;
+  // sqrt(0.1 · 0.1 / 10⁷) / 2.3 = 1.3749e-5 m: the radius named as the least accepted
+  EXPECT_NE(message.find("1.3749e-05 m or more"), std::string::npos) << message;
+  config.crop.grain_radius_m = 1e-5;  // (0.1 − 2e-5) / 2.3e-5 = 4 347 a side is 1.9·10⁷ sites
+  EXPECT_EQ(only_error_field(config), "crop.grain_radius_m");
+  config.crop.grain_radius_m = 2e-5;  // 2 173² = 4.7·10⁶ sites
+  const Validation small_enough = validate(config);
+  for (const auto& error : small_enough.errors()) EXPECT_NE(error.field, "crop.grain_radius_m") << error.message();
+}
+
 // The shortest contact of an experiment (issue 9, defect 4): two straw end nodes (m* = ML l/4,
 // R* = R/2, E* = E/(2(1 − ν²)) of two straws) at the fastest impact the time-step rule allows,
 // the box's peak speed plus a fall through the box height plus 0.5 m/s; elastic Hertz contact

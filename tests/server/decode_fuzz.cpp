@@ -22,6 +22,8 @@
 #include "admission.hpp"
 
 #include "winnow/config/experiment_json.hpp"
+#include "winnow/engine/simulation.hpp"
+#include "winnow/experiment/experiment.hpp"
 #include "winnow/config/untrusted_text.hpp"
 #include "winnow/msg/idl_fields.hpp"
 #include "winnow/msg/json_mapping.hpp"
@@ -40,6 +42,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -155,7 +159,7 @@ void mutate(json& doc) {
     case 6: at = big_array(chance(0.05) ? 1000000 : 1001); break;
     case 7: at = json::array(); break;
     case 8:
-      if (at.is_number()) at = at.get<double>() * (chance(0.5) ? 1e6 : -1.0);
+      if (at.is_number()) at = at.get<double>() * (chance(0.5) ? (chance(0.5) ? 1e6 : 1e-6) : -1.0);
       break;
     default:
       if (at.is_string()) at = at.get<std::string>() + bad_text();
@@ -192,12 +196,41 @@ void check_round_trip(Tally& tally, const std::string& path, const winnow::exper
   }
 }
 
+constexpr std::size_t max_built_bodies = 5000;
+
+/// A valid experiment must be buildable within what its body count costs: its scene, the grain
+/// layer released on top of the fill and two steps of the engine. A 1 µm kernel passed every
+/// check and then asked 15 GB for the grain layer's lattice (test bus_fuzz, seed 1): under the
+/// address-space cap main() sets, such a request ends here as std::bad_alloc.
+void check_builds(Tally& tally, const std::string& path, const winnow::experiment::ValidExperiment& valid) {
+  // The server's max_bodies here (main): the default experiment laid, built and stepped takes
+  // 10 s, and winnow-run's json path (no body limit) lets it through.
+  if (winnow::experiment::body_count(valid).bodies() > max_built_bodies) return;
+  try {
+    winnow::engine::SimulationConfig scene = winnow::experiment::initial_scene(valid);
+    const double dt_s = scene.integration.dt_s;
+    double top = 0.0;
+    for (const auto& straw : scene.straws) {
+      for (const auto& node : straw.nodes) top = std::max(top, node.z());
+    }
+    winnow::engine::Simulation sim(std::move(scene));
+    sim.add_spheres(winnow::experiment::grain_release(valid, top));
+    sim.step(dt_s);
+    sim.step(dt_s);
+    ++tally.outcomes[path]["built"];
+  } catch (const std::exception& e) {
+    tally.fail(path, std::string("a valid experiment does not build: ") + e.what() + ": " +
+                         winnow::config::to_json(valid.config()).dump(-1, ' ', false, json::error_handler_t::replace));
+  }
+}
+
 void json_path(Tally& tally, const json& doc) {
   const std::string path = "json";
   try {
     const auto valid = winnow::config::experiment_from_json(doc);
     ++tally.outcomes[path]["valid"];
     check_round_trip(tally, path, valid);
+    check_builds(tally, path, valid);
   } catch (const winnow::config::ConfigErrors& e) {
     for (const auto& error : e.errors()) {
       if (error.field.empty() || !names_a_field(error.message())) return tally.fail(path, "unclean error: " + error.message());
@@ -243,7 +276,8 @@ void admit(Tally& tally, const std::string& path, winnow::server::Admission& adm
         if (!verdict.config) return tally.fail(path, "admitted without a config");
         (void)verdict.request.dump();  // journalled as text
         ++tally.outcomes[path]["valid"];
-        return check_round_trip(tally, path, *verdict.config);
+        check_round_trip(tally, path, *verdict.config);
+        return check_builds(tally, path, *verdict.config);
       default: return tally.fail(path, "neither rejected nor admitted");
     }
   } catch (const std::exception& e) {
@@ -388,9 +422,16 @@ int main(int argc, char** argv) {
   winnow::server::ServerConfig limits;
   limits.archive_dir = fs::temp_directory_path();
   limits.crop_set_wait_s = 0.0;
-  limits.max_bodies = 5000;
+  limits.max_bodies = max_built_bodies;
   winnow::server::Admission admission(limits);
 
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  // A request that passes every check but asks for gigabytes fails check_builds as bad_alloc,
+  // here as on a server, instead of swapping the host (the sanitizers reserve terabytes of address
+  // space for their shadow: no cap there). 4 GiB is 50 times this run's peak (80 MB, 3 000 inputs).
+  const rlimit cap{4ULL << 30, 4ULL << 30};
+  (void)setrlimit(RLIMIT_AS, &cap);
+#endif
   Tally tally;
   const auto start = std::chrono::steady_clock::now();
   trace = std::getenv("WINNOW_FUZZ_TRACE") != nullptr;

@@ -180,6 +180,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   std::map<std::string, long> sent;       // topic → samples written
   std::map<std::string, long> write_errors;  // topic → dds_write refused (e.g. an enum out of range)
   std::set<std::string> request_ids;      // every id a request was written under
+  std::map<std::string, json> request_docs;  // id → the request as JSON, for the summary of a missing one
   std::map<std::string, std::set<std::string>> finals;  // id → final states seen
   std::map<std::string, std::set<std::string>> finishers;  // id → servers that said done or failed
   long statuses_taken = 0;
@@ -243,6 +244,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
       mutate_members(fuzz, r->settings, 0.08);
       write("JobRequest", requests, *r);
       request_ids.insert(id);
+      request_docs[id] = msg::to_json(*r);
     } else if (topic < 65) {  // ----------------------------------------------- CropParameterSet
       dds::Sample<msg::CropParameterSet> set;
       msg::assign(set->set_id, fuzz.text(set_ids[fuzz.pick(4)], 0.2));
@@ -349,7 +351,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
     return !id.empty() && id.size() <= 256 && !winnow::config::utf8_problem("job_id", id);
   };
   std::map<std::string, long> final_states;
-  json missing = json::array(), conflicts = json::array();
+  json missing = json::array(), missing_requests = json::array(), conflicts = json::array();
   const auto show = [](const std::string& id) {
     return json(id.size() > 80 ? id.substr(0, 80) + "…(" + std::to_string(id.size()) + " bytes)" : id)
         .dump(-1, ' ', true, json::error_handler_t::replace);
@@ -357,7 +359,11 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
   for (const auto& id : request_ids) {
     const auto it = finals.find(id);
     if (it == finals.end()) {
-      if (missing.size() < 20) missing.push_back(show(id));
+      if (missing.size() < 20) {
+        missing.push_back(show(id));
+        // What was asked, so that a missing answer can be replayed (winnow-run on its crop and settings).
+        missing_requests.push_back(request_docs[id]);
+      }
       continue;
     }
     ++with_final;
@@ -397,6 +403,7 @@ int bus_fuzz(std::uint32_t domain, long samples, std::uint64_t seed) {
                      {"final_states", final_states},
                      {"statuses_taken", statuses_taken},
                      {"missing", missing},
+                     {"missing_requests", missing_requests},
                      {"conflicts", conflicts},
                      {"write_s", write_s},
                      {"total_s", elapsed_s()}};

@@ -12,7 +12,7 @@
 # loaded cores (load 7) both rejected 18 of 5527 requests, each deciding alone 30 ms apart, and
 # on CI (stop 21) with 0.3 s some were answered by both (the one count its summary did not print). Now it waits for every active peer's
 # bid (work_sharing.cpp, word_wait; test lossy_election). $WINNOW_FUZZ_SAMPLES (default 10000) and
-# $WINNOW_FUZZ_SEED (default 1) choose the run: the nightly mode is e.g. WINNOW_FUZZ_SAMPLES=200000.
+# $WINNOW_FUZZ_SEED (default 1) choose the run (the servers log at $WINNOW_FUZZ_LOG_LEVEL, default info): the nightly mode is e.g. WINNOW_FUZZ_SAMPLES=200000.
 # $WINNOW_FUZZ_SERVERS (default 2) servers share the work: their verdicts on one request differ
 # when a crop set reached only one of them, or their queues differ, and the election decides
 # which verdict is the job's (claim_book.hpp, rejecting_load). With 1, every other property is
@@ -34,7 +34,7 @@ JSON
 declare -A pid
 names=()
 for ((k = 1; k <= nservers; k++)); do
-  LOG_LEVEL=${WINNOW_FUZZ_LOG_LEVEL:-warn} start_server "s$k" --workers 1 --config "$work/winnowd.json"; pid[s$k]=$server_pid; names+=("s$k")
+  LOG_LEVEL=${WINNOW_FUZZ_LOG_LEVEL:-info} start_server "s$k" --workers 1 --config "$work/winnowd.json"; pid[s$k]=$server_pid; names+=("s$k")
 done
 client --timeout 20 list >/dev/null || fail "servers not up"
 sleep 1  # both see each other (work sharing elects one owner per job)
@@ -44,6 +44,15 @@ rc=0
 jq -c '{sent, write_errors, requests, request_ids, ids_with_final_status, ids_with_two_final_states,
         ids_finished_by_two_servers, ids_answered_by_two_servers, answered_by_two, final_states, missing, conflicts,
         write_s, total_s}' "$work/fuzz.json" >&2 || cat "$work/fuzz.json" >&2
+if ((rc != 0)); then
+  # What each server did with the requests that got no final state (info level: accepted,
+  # running, elected), and what they asked (the probe's missing_requests: replay one with
+  # winnow-run on its crop and settings).
+  jq -r '.missing[] | fromjson' "$work/fuzz.json" 2>/dev/null | head -5 | while IFS= read -r id; do
+    for s in "${names[@]}"; do grep -aF -- "job $id" "$work/$s/winnowd.log" | head -8 | sed "s/^/$s: /" >&2; done
+  done
+  jq -c '.missing_requests[:3][]' "$work/fuzz.json" >&2 || true
+fi
 for s in "${names[@]}"; do kill -0 "${pid[$s]}" 2>/dev/null || fail "server $s died during the fuzz"; done
 ((rc == 0)) || fail "fuzz: not every request got exactly one final state (probe exit $rc)"
 # Peak RSS bound: a server holds at most a few samples of 10⁶ bytes or elements at once (16 MB
