@@ -259,6 +259,14 @@ int repose_test(const experiment::ExperimentConfig& config, std::size_t kernels,
   }
 }
 
+/// Whether a path may be written as a temporary renamed over it: absent, or a regular file (a
+/// symlink counts as what it names).
+bool replaceable(const std::string& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  return !std::filesystem::exists(status) || std::filesystem::is_regular_file(status);
+}
+
 }  // namespace
 
 int run(const std::vector<std::string>& args) {
@@ -370,6 +378,13 @@ int run(const std::vector<std::string>& args) {
       return 2;
     }
   }
+  // The checkpoint is written as a temporary renamed over it and removed at the end: on a device
+  // or a FIFO (as root, /dev/null itself) that replaces or deletes it. Refused before the run.
+  if (!checkpoint_path.empty() && !replaceable(checkpoint_path)) {
+    std::cerr << "winnow-run: --checkpoint " << checkpoint_path
+              << " is refused: it exists and is not a regular file (a checkpoint replaces its file, then removes it)\n";
+    return 2;
+  }
   ConsoleProgress progress(quiet, checkpoint_path, checkpoint_interval_s);
   if (!quiet) {
     const experiment::TimeStep ts = experiment::time_step(*checked);
@@ -392,6 +407,16 @@ int run(const std::vector<std::string>& args) {
   const std::string lines = result_lines(config, result, wall_s, resumed_at_step);
   if (output_path.empty()) {
     std::cout << lines;
+  } else if (!replaceable(output_path)) {
+    // A device or a FIFO (/dev/null, /dev/stdout, a pipe) takes the lines as they are: a
+    // temporary renamed over it would replace it with a regular file.
+    std::ofstream out(output_path);
+    out << lines;
+    out.flush();
+    if (!out) {
+      std::cerr << "winnow-run: cannot write " << output_path << "\n";
+      return 4;
+    }
   } else {
     const std::filesystem::path final_path(output_path);
     const std::filesystem::path temporary = final_path.string() + ".partial";
@@ -403,7 +428,13 @@ int run(const std::vector<std::string>& args) {
         return 4;  // a file error: README "Exit codes"
       }
     }
-    std::filesystem::rename(temporary, final_path);
+    std::error_code error;
+    std::filesystem::rename(temporary, final_path, error);
+    if (error) {
+      std::cerr << "winnow-run: cannot write " << final_path << ": " << error.message() << "\n";
+      std::filesystem::remove(temporary, error);
+      return 4;
+    }
   }
   if (!checkpoint_path.empty()) std::filesystem::remove(checkpoint_path);  // the run is complete
   if (!quiet) {
