@@ -419,8 +419,8 @@ TimeStep time_step(const ValidExperiment& checked) {
   out.dt_s = s.sample_interval_s / steps;
   // The 1e-9 keeps a requested interval / n at n steps despite its rounding, but lets a quotient
   // just above an integer round to a step a few ulps above `wanted`, which the engine refuses
-  // (decode_fuzz): then one step more. Validation bounds the steps (min_time_step_s), so +1 counts.
-  if (out.dt_s > wanted) out.dt_s = s.sample_interval_s / (steps + 1.0);
+  // (decode_fuzz): then one step more; past 2⁵³ steps an interval (+1 is lost) it is the limit.
+  if (out.dt_s > wanted) out.dt_s = std::min(wanted, s.sample_interval_s / (steps + 1.0));
   out.shortest_contact_steps = out.limits.shortest_contact_s / out.dt_s;
   return out;
 }
