@@ -40,7 +40,7 @@ FieldDoc friction(std::string_view name, std::string_view pair) {
   return between("crop", name, pair, 0.0, false, 10.0, false);
 }
 FieldDoc restitution(std::string_view name, std::string_view pair) {
-  return between("crop", name, pair, 0.0, true, 1.0, false);
+  return between("crop", name, pair, experiment::min_restitution, false, 1.0, false);
 }
 
 std::vector<FieldDoc> make_docs() {
@@ -50,7 +50,8 @@ std::vector<FieldDoc> make_docs() {
       positive("crop", "straw_wall_m", "wall thickness e of the tube (sets I_b and A with R)", "≤ crop.straw_radius_m"),
       positive("crop", "straw_bending_modulus_pa", "bending modulus E_b: bending stiffness E_b I_b per joint"),
       positive("crop", "straw_tensile_modulus_pa", "axial modulus E_e (softened: it bounds the time step only)"),
-      non_negative("crop", "straw_shear_modulus_pa", "shear modulus G of torsion (0 = no torsion)"),
+      between("crop", "straw_shear_modulus_pa", "shear modulus G of torsion (0 = no torsion)", 0.0, false,
+              experiment::max_shear_modulus_pa, false),
       positive("crop", "straw_unit_mass_kg_per_m", "straw mass per length"),
       between("crop", "straw_damping_ratio", "damping ratio of the straw's axial, bending and torsion springs", 0.0, false,
               1.0, false),

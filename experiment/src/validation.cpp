@@ -60,7 +60,7 @@ std::vector<ConfigError> problems(const ExperimentConfig& config, const BodyLimi
   }
   check.positive("crop.straw_bending_modulus_pa", c.straw_bending_modulus_pa);
   check.positive("crop.straw_tensile_modulus_pa", c.straw_tensile_modulus_pa);
-  check.non_negative("crop.straw_shear_modulus_pa", c.straw_shear_modulus_pa);
+  check.in_range("crop.straw_shear_modulus_pa", c.straw_shear_modulus_pa, 0.0, max_shear_modulus_pa);
   check.positive("crop.straw_unit_mass_kg_per_m", c.straw_unit_mass_kg_per_m);
   check.in_range("crop.straw_damping_ratio", c.straw_damping_ratio, 0.0, 1.0);
   if (c.straw_segments < 1 || c.straw_segments > 64) {
@@ -86,7 +86,7 @@ std::vector<ConfigError> problems(const ExperimentConfig& config, const BodyLimi
       {"crop.grain_grain_restitution", c.grain_grain_restitution}, {"crop.grain_straw_restitution", c.grain_straw_restitution},
       {"crop.grain_steel_restitution", c.grain_steel_restitution}, {"crop.straw_straw_restitution", c.straw_straw_restitution},
       {"crop.straw_steel_restitution", c.straw_steel_restitution}};
-  for (const auto& [field, value] : restitutions) check.in_range(field, value, 0.0, 1.0, true);
+  for (const auto& [field, value] : restitutions) check.in_range(field, value, min_restitution, 1.0);
 
   check.positive("settings.box_length_x_m", s.box_length_x_m);
   check.positive("settings.box_length_y_m", s.box_length_y_m);

@@ -49,6 +49,13 @@ inline constexpr double tap_speed_m_per_s = 0.25;
 inline constexpr double tap_acceleration_g = 1.5;
 inline constexpr int tap_periods = 10;
 
+/// Bounds of crop fields that no time step guards (validate(); docs/fields.md). A restitution of
+/// 10⁻⁶ is a dead stop already (the Hertz dashpot runs to 1e-20 and blows up at 1e-100); torsion
+/// is integrated implicitly and runs to 1e14 Pa, blowing up at 1e308 (both found by replaying
+/// the bus fuzzer's stream): 1e13 Pa is twenty times diamond's shear modulus.
+inline constexpr double min_restitution = 1e-6;
+inline constexpr double max_shear_modulus_pa = 1e13;
+
 /// Crop properties (the factors of a sensitivity study). Names follow the paper: L, R, e, E_b,
 /// E_e, ML, GR, GW.
 struct CropParameters {
