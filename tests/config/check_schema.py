@@ -35,7 +35,7 @@ small = json.load(open(os.path.join(src, "examples/experiments/small.json")))
 bad = {
     ("crop", "straw_lenght_m"): 0.1,          # misspelt: no such field
     ("crop", "straw_length_m"): -0.1,         # > 0
-    ("crop", "grain_grain_restitution"): 0,   # in (0, 1]
+    ("crop", "grain_grain_restitution"): 0,   # in [1e-6, 1]
     ("crop", "straw_segments"): 2.5,          # an integer
     ("settings", "lateral"): "open",          # walls or periodic
     ("settings", "threads"): 0,               # in [1, 256]
