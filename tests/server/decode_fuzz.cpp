@@ -22,9 +22,9 @@
 #include "admission.hpp"
 
 #include "winnow/config/experiment_json.hpp"
+#include "winnow/config/untrusted_text.hpp"
 #include "winnow/engine/simulation.hpp"
 #include "winnow/experiment/experiment.hpp"
-#include "winnow/config/untrusted_text.hpp"
 #include "winnow/msg/idl_fields.hpp"
 #include "winnow/msg/json_mapping.hpp"
 #include "winnow/server/server_config.hpp"
