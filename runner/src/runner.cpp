@@ -407,32 +407,26 @@ int run(const std::vector<std::string>& args) {
   const std::string lines = result_lines(config, result, wall_s, resumed_at_step);
   if (output_path.empty()) {
     std::cout << lines;
-  } else if (!replaceable(output_path)) {
-    // A device or a FIFO (/dev/null, /dev/stdout, a pipe) takes the lines as they are: a
-    // temporary renamed over it would replace it with a regular file.
-    std::ofstream out(output_path);
-    out << lines;
-    out.flush();
-    if (!out) {
-      std::cerr << "winnow-run: cannot write " << output_path << "\n";
-      return 4;
-    }
   } else {
-    const std::filesystem::path final_path(output_path);
-    const std::filesystem::path temporary = final_path.string() + ".partial";
+    // A file is written as a temporary renamed over it; a device or a FIFO (/dev/null,
+    // /dev/stdout, a pipe) takes the lines as they are: a temporary renamed over it would replace
+    // it with a regular file.
+    const bool replace = replaceable(output_path);
+    const std::string written = replace ? output_path + ".partial" : output_path;
     {
-      std::ofstream out(temporary);
+      std::ofstream out(written);
       out << lines;
+      out.flush();
       if (!out) {
-        std::cerr << "winnow-run: cannot write " << temporary << "\n";
+        std::cerr << "winnow-run: cannot write " << written << "\n";
         return 4;  // a file error: README "Exit codes"
       }
     }
     std::error_code error;
-    std::filesystem::rename(temporary, final_path, error);
+    if (replace) std::filesystem::rename(written, output_path, error);
     if (error) {
-      std::cerr << "winnow-run: cannot write " << final_path << ": " << error.message() << "\n";
-      std::filesystem::remove(temporary, error);
+      std::cerr << "winnow-run: cannot write " << output_path << ": " << error.message() << "\n";
+      std::filesystem::remove(written, error);
       return 4;
     }
   }
