@@ -131,7 +131,7 @@ TEST(Validation, BoxLowerThanTheRealFillIsRejected) {
 // The grain layer is laid on a lattice of 2.3 r_max pitch across the box, every site held and
 // shuffled whatever the kernel count: a 1 µm kernel in the small preset's 0.1 m box is 43 477²
 // sites (15 GB), which stopped a server (test bus_fuzz, seed 1). Refused with its field, and the
-// smallest radius the bound allows; a 20 µm kernel (4 347², under the 10⁷ bound) is not.
+// smallest radius the bound allows; a 20 µm kernel (2 173², under the 10⁷ bound) is not.
 TEST(Validation, AKernelSoSmallThatItsLatticeFillsTheMemoryIsRejected) {
   auto config = *preset("small");
   config.crop.grain_radius_m = 1e-6;
@@ -140,7 +140,7 @@ TEST(Validation, AKernelSoSmallThatItsLatticeFillsTheMemoryIsRejected) {
   EXPECT_NE(message.find("43477 × 43477"), std::string::npos) << message;
   // sqrt(0.1 · 0.1 / 10⁷) / 2.3 = 1.3749e-5 m: the radius named as the least accepted
   EXPECT_NE(message.find("1.3749e-05 m or more"), std::string::npos) << message;
-  config.crop.grain_radius_m = 1e-5;  // (0.1 − 2e-5) / 2.3e-5 = 4 347 a side is 1.9·10⁷ sites
+  config.crop.grain_radius_m = 1e-5;  // (0.1 − 2e-5) / 2.3e-5 = 4 346 a side is 1.9·10⁷ sites
   EXPECT_EQ(only_error_field(config), "crop.grain_radius_m");
   config.crop.grain_radius_m = 2e-5;  // 2 173² = 4.7·10⁶ sites
   const Validation small_enough = validate(config);
