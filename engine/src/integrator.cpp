@@ -11,7 +11,7 @@
 
 namespace winnow::engine {
 
-void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
+void kick_drift(SimulationState& s, double dt_step, DriftSinceBuild& drift, bool& bad) {
   const double h = 0.5 * dt_step;
   SphereStore& sp = s.spheres;
   StrawStore& st = s.straws;
@@ -30,8 +30,7 @@ void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
     bad |= !(sp.v[i].squaredNorm() <= limit2);
     sp.x[i] += dt_step * sp.v[i];
     if (period.periodic) period.wrap(sp.x[i]);
-    const double d2 = period.minimum_image(sp.x[i] - sp.x_at_build[i]).squaredNorm();
-    max_d2 = std::max(max_d2, d2);
+    drift.add(period.minimum_image(sp.x[i] - sp.x_at_build[i]));
   }
   // One straw at a time: its nodes' kick and drift, then (straw.hpp) the twist the drift gave
   // the joints and the spins through the torsion springs (implicit), which read only the
@@ -42,11 +41,12 @@ void kick_drift(SimulationState& s, double dt_step, double& max_d2, bool& bad) {
     const std::uint32_t first = m.first_node;
     for (std::uint32_t j = first; j < first + m.node_count; ++j) {
       st.spin[j] += (h * st.spin_inv_inertia[j]) * st.spin_torque[j];  // the segment starting here (0 at a last node)
-      if (st.fixed[j]) continue;
-      st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
-      bad |= !(st.v[j].squaredNorm() <= limit2);
-      st.x[j] += dt_step * st.v[j];
-      max_d2 = std::max(max_d2, (st.x[j] - st.x_at_build[j]).squaredNorm());
+      if (!st.fixed[j]) {
+        st.v[j] += (h * st.node_inv_mass[j]) * st.force[j];
+        bad |= !(st.v[j].squaredNorm() <= limit2);
+        st.x[j] += dt_step * st.v[j];
+      }
+      drift.add(st.x[j] - st.x_at_build[j]);  // a fixed node's too: the others' spread is against it
     }
     advance_straw_spins(m, {&st.x[first], &st.v[first], &st.spin[first], &st.twist[first], &st.spin_rate[first]}, dt_step,
                         scratch);

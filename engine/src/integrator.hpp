@@ -19,9 +19,9 @@ namespace winnow::engine {
 // the same iterations to the same thread), so kick reads only forces that the same thread
 // wrote in compute_forces_team, and needs no barrier after it.
 
-/// First half kick and drift of this thread's share. Raises max_d2 to the largest squared
-/// displacement since the last list build among its bodies; sets `bad` when one ran away.
-void kick_drift(SimulationState& s, double dt, double& max_d2, bool& bad);
+/// First half kick and drift of this thread's share. Adds its bodies' displacements since the
+/// last list build to `drift` (skin_trigger.hpp); sets `bad` when one ran away.
+void kick_drift(SimulationState& s, double dt, DriftSinceBuild& drift, bool& bad);
 /// Second half kick of this thread's share; sets `bad` when some body ran away.
 void kick(SimulationState& s, double dt, bool& bad);
 /// Throws std::runtime_error naming the first body that ran away (called when kick_drift or

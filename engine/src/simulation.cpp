@@ -62,7 +62,7 @@ Simulation::Simulation(SimulationConfig config) : m_state(std::make_unique<Simul
   s.box = Box(s.config.box);
   s.dt = s.config.integration.dt_s;
   s.threads = s.config.integration.threads;
-  s.team_d2.resize(static_cast<std::size_t>(s.threads));
+  s.team_drift.resize(static_cast<std::size_t>(s.threads));
   s.team_bad.resize(static_cast<std::size_t>(s.threads));
   s.skin = s.config.integration.neighbour_skin_m;
   s.period = {s.config.box.lateral == LateralBoundary::periodic, s.config.box.length_x_m, s.config.box.length_y_m};
@@ -80,17 +80,16 @@ void Simulation::step(double dt_s, Observer* observer) {
   SimulationState& s = *m_state;
   const double t_new = s.time + dt_s;
   // (The box moves with time; in the box frame only its acceleration, used below, matters.)
-  const double half_skin = 0.5 * s.skin;
   // One parallel region for the step (each fork, join and barrier costs a wake-up of the other
   // threads, tens of µs when they sleep, OMP_WAIT_POLICY=passive): the first half kick and the
   // drift (v += a dt/2, x += v dt), a barrier (every position moved, the displacements known),
   // then, when the lists hold, the forces and the second half kick in the same region. A step
   // that rebuilds leaves the region after the drift: the rebuild has parallel regions of its own.
-  double max_d2 = 0.0;
+  DriftSinceBuild drift;
   bool drift_ran_away = false;
   bool kick_ran_away = false;
   const bool lists_stale = s.need_rebuild;
-  auto must_rebuild = [&](double d2) { return lists_stale || d2 > half_skin * half_skin; };
+  auto must_rebuild = [&](const DriftSinceBuild& d) { return lists_stale || !d.lists_hold(s.skin); };
   auto forces_and_kick = [&] {  // the team's part after the drift (and the rebuild, if any)
     bool bad = false;
     compute_forces_team(s, t_new, dt_s);
@@ -104,24 +103,24 @@ void Simulation::step(double dt_s, Observer* observer) {
   {
     const int team = team_size();
     const auto rank = static_cast<std::size_t>(team_rank());
-    double my_d2 = 0.0;
+    DriftSinceBuild mine;
     bool my_bad = false;
-    kick_drift(s, dt_s, my_d2, my_bad);
-    s.team_d2[rank] = my_d2;
+    kick_drift(s, dt_s, mine, my_bad);
+    s.team_drift[rank] = mine;
     s.team_bad[rank] = my_bad ? 1 : 0;
     s.barrier.arrive_and_wait(team);
     // Every thread reduces the same slots, so every thread takes the same branch.
-    double d2 = 0.0;
+    DriftSinceBuild all;
     bool bad = false;
     for (std::size_t t = 0; t < static_cast<std::size_t>(team); ++t) {
-      d2 = std::max(d2, s.team_d2[t]);
+      all.merge(s.team_drift[t]);
       bad = bad || s.team_bad[t] != 0;
     }
-    if (rank == 0) max_d2 = d2, drift_ran_away = bad;  // read after the region only
-    if (!bad && !must_rebuild(d2)) forces_and_kick();
+    if (rank == 0) drift = all, drift_ran_away = bad;  // read after the region only
+    if (!bad && !must_rebuild(all)) forces_and_kick();
   }
   if (drift_ran_away) fail_unstable(s, dt_s);
-  if (must_rebuild(max_d2)) {
+  if (must_rebuild(drift)) {
     s.rebuild();
 #pragma omp parallel num_threads(s.threads)
     forces_and_kick();

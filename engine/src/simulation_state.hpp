@@ -7,6 +7,7 @@
 
 #include "lateral_period.hpp"
 #include "pair_lists.hpp"
+#include "skin_trigger.hpp"
 #include "sphere_store.hpp"
 #include "straw_store.hpp"
 #include "team_barrier.hpp"
@@ -53,11 +54,11 @@ struct SimulationState {
   StrawStore straws;
   PairLists pairs;
 
-  // The step's team: its barrier, and each thread's largest squared drift and run-away flag of
-  // the step's drift (slot = thread number, `threads` slots sized at construction; read by every
-  // thread after the barrier).
+  // The step's team: its barrier, and each thread's displacements since the last build and
+  // run-away flag of the step's drift (slot = thread number, `threads` slots sized at
+  // construction; read by every thread after the barrier).
   TeamBarrier barrier;
-  std::vector<double> team_d2;
+  std::vector<DriftSinceBuild> team_drift;
   std::vector<std::uint8_t> team_bad;
 
   /// Gravity plus the box's inertial force per unit mass at time t (the box frame).

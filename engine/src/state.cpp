@@ -11,7 +11,9 @@
 //     the segment spin, its torque of the last pass, the joint twist, the spin the last drift
 //     turned the segment with (a force pass between steps, add_straws, reads it); per segment:
 //     the wall and bar slots;
-//   the pair lists as built, with their histories (pair_lists.hpp, PairLists::save).
+//   the pair lists as built, with their histories (pair_lists.hpp, PairLists::save), and the skin
+//     they were built with (restored into a simulation of another skin, they are rebuilt at the
+//     next step).
 // What is not saved is constant for a body (mass, radius, material, the straw models) or
 // rewritten before it is read in every step (per-pair force slots, contact findings, segment
 // contact forces, grids and scratch). restore() takes the constants from the Simulation it is
@@ -113,6 +115,7 @@ StateRecord Simulation::state() const {
   out.put_scalar("engine.steps", s.steps);
   out.put_scalar("engine.rebuilds", s.rebuilds);
   out.put_scalar<std::uint8_t>("engine.need_rebuild", s.need_rebuild ? 1 : 0);
+  out.put_scalar("engine.pairs.skin_m", s.skin);
   out.put_scalar("engine.background_damping_per_s", s.background_damping);
   const OscillationSettings& o = s.box.settings().oscillation;
   out.put("engine.box.oscillation", std::vector<double>{o.amplitude_m, o.frequency_hz, o.phase_rad, o.ramp_periods}, 4);
@@ -204,6 +207,11 @@ void Simulation::restore(const StateRecord& in) {
   s.steps = in.scalar<std::uint64_t>("engine.steps");
   s.rebuilds = in.scalar<std::uint64_t>("engine.rebuilds");
   s.need_rebuild = f::flags(in, "engine.need_rebuild", 1)[0] != 0;
+  // Lists built with another skin (or by a version that did not record it: 0.4 mm then) do not
+  // hold what this simulation's trigger assumes of them: the next step rebuilds them (the
+  // histories go over by id and key, so no contact loses its history).
+  const StateField* built_skin = in.find("engine.pairs.skin_m");
+  if (built_skin == nullptr || f::finite(in, "engine.pairs.skin_m", 1, 1)[0] != s.skin) s.need_rebuild = true;
   s.background_damping = f::finite(in, "engine.background_damping_per_s", 1, 1)[0];
   s.pairs.restore(in, sp, st, !s.need_rebuild, s.threads);
 

@@ -38,6 +38,13 @@ target_link_libraries(engine_team_barrier_test PRIVATE GTest::gtest_main)
 winnow_target_defaults(engine_team_barrier_test)
 gtest_discover_tests(engine_team_barrier_test PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60 TIMEOUT 60)
 
+# The neighbour lists' rebuild trigger is internal to the engine (engine/src/skin_trigger.hpp).
+add_executable(engine_skin_trigger_test skin_trigger_test.cpp)
+target_include_directories(engine_skin_trigger_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(engine_skin_trigger_test PRIVATE winnow::engine GTest::gtest_main)
+winnow_target_defaults(engine_skin_trigger_test)
+gtest_discover_tests(engine_skin_trigger_test PROPERTIES LABELS "unit" ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
+
 # The engine is pure computation: no logging, HDF5, DDS or stream I/O includes (STYLE §2).
 add_test(NAME engine_purity
   COMMAND ${CMAKE_COMMAND} "-DPURE_DIRS=${PROJECT_SOURCE_DIR}/engine;${PROJECT_SOURCE_DIR}/experiment;${PROJECT_SOURCE_DIR}/analysis" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_engine_purity.cmake)

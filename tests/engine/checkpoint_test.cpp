@@ -176,6 +176,37 @@ std::string refusal(const StateRecord& record, const SimulationConfig& config) {
   return "accepted";
 }
 
+// The lists a record holds were built with its skin; restored into a simulation of another skin
+// (or from a record of a version that did not write it), they are rebuilt at the next step, since
+// the rebuild trigger of the wider skin would take pairs beyond the narrower one for listed.
+TEST(Checkpoint, ListsBuiltWithAnotherSkinAreRebuiltAtTheNextStep) {
+  const SimulationConfig config = scene(1, 0.0);
+  const double dt = config.integration.dt_s;
+  Simulation original(config);
+  for (int k = 0; k < 100; ++k) original.step(dt);
+  const StateRecord record = original.state();
+  auto rebuilds_in_next_step = [&](const SimulationConfig& c, const StateRecord& r) {
+    Simulation sim(c);
+    sim.restore(r);
+    const std::uint64_t before = sim.neighbour_rebuild_count();
+    sim.step(dt);
+    return sim.neighbour_rebuild_count() - before;
+  };
+  SimulationConfig wider = config;
+  wider.integration.neighbour_skin_m = 3.0 * config.integration.neighbour_skin_m;
+  EXPECT_EQ(rebuilds_in_next_step(wider, record), 1u);
+  StateRecord unrecorded = record;
+  std::erase_if(unrecorded.fields, [](const StateField& f) { return f.name == "engine.pairs.skin_m"; });
+  EXPECT_EQ(rebuilds_in_next_step(config, unrecorded), 1u);
+  // With the record's own skin the run goes on as the original (here without a rebuild).
+  Simulation same_skin(config);
+  same_skin.restore(record);
+  original.step(dt);
+  same_skin.step(dt);
+  EXPECT_EQ(trajectory_difference(original, same_skin), "");
+  EXPECT_EQ(rebuilds_in_next_step(config, record), 0u);
+}
+
 TEST(Checkpoint, ARecordThatDoesNotFitIsRefusedNamingTheField) {
   const SimulationConfig config = scene(1, 0.0);
   Simulation sim(config);

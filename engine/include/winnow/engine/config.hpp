@@ -139,7 +139,7 @@ struct SphereSpec {
 
 struct IntegrationSettings {
   double dt_s = 1.0e-5;
-  double neighbour_skin_m = 0.0004;  ///< Verlet skin: the list is rebuilt when a body moved skin/2
+  double neighbour_skin_m = 0.0004;  ///< Verlet skin: the lists are rebuilt before two bodies can close in by more
   /// dt must not exceed safety_factor · (the stiffest spring's or contact's critical step)
   double dt_safety_factor = 0.5;
   int threads = 1;

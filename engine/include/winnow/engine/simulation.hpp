@@ -6,7 +6,9 @@
 //   first half: v += a dt/2, x += v dt (and ω for spheres, the spin of straw segments, which
 //     then go through their torsion springs)
 //   → move the box to z(t + dt)
-//   → rebuild neighbour lists if some body moved more than skin/2 since the last build
+//   → rebuild neighbour lists if two bodies may have closed in by more than the skin since the
+//     last build (a body moved skin/2, and the bodies' displacements spread over more than the
+//     skin: a motion common to all of them does not count)
 //   → forces: gravity, contacts (sphere–sphere, sphere–segment, segment–segment, walls, bars),
 //     straw internals (axial, bending, torsion, damping); a contact on a straw also turns the
 //     segment (spin about its axis, a couple across it; straw.hpp)
@@ -147,7 +149,8 @@ class Simulation {
   /// for sphere–sphere and segment–segment; sorted.
   [[nodiscard]] NeighbourPairs neighbour_pairs(bool brute_force) const;
   /// How many times the neighbour lists have been rebuilt (at construction, when bodies are
-  /// added or leave, and when a body has moved half the skin since the last build).
+  /// added or leave, and when two bodies may have closed in by more than the skin since the
+  /// last build: see the step above).
   [[nodiscard]] std::uint64_t neighbour_rebuild_count() const;
 
   /// The whole state a step reads that earlier steps wrote, as named arrays (a checkpoint's
