@@ -30,6 +30,15 @@ constexpr double layer_spacing_factor = 1.1;
 // rather than estimating it).
 constexpr int attempts_per_straw = 200;
 
+// The neighbour lists' Verlet skin, per radius of the smallest body (kernel or straw). The lists
+// hold every contact whatever the skin (engine/src/skin_trigger.hpp), so it sets only the cost: a
+// wider skin means fewer rebuilds and more candidate pairs per step. Measured on the default
+// experiment's agitation (3 000 steps from a checkpoint of seed 2, 1 thread, bench/RESULTS.md "The
+// Verlet skin"): 0.4 mm (the engine's default, 0.2 R) 12.7 CPU s, 0.8 mm 10.5, 1.2 mm 9.9,
+// 1.6 mm 10.0; 0.6 R is the flat of that minimum. Per radius, so that a crop of smaller or larger
+// kernels keeps as many candidates per body.
+constexpr double skin_per_radius = 0.6;
+
 engine::PairProperties pair(double friction, double restitution, double rolling = 0.0) {
   return {friction, restitution, rolling};
 }
@@ -40,6 +49,7 @@ engine::SimulationConfig base_simulation(const ExperimentConfig& config) {
   const auto& s = config.settings;
   engine::SimulationConfig sim;
   sim.integration.threads = s.threads;
+  sim.integration.neighbour_skin_m = skin_per_radius * std::min(min_grain_radius_m(c), c.straw_radius_m);
   sim.contact.normal_model = s.normal_model;
   sim.damping = {s.damping_model, s.local_damping_coefficient};
   using engine::Material;

@@ -121,11 +121,12 @@ BedTrace shaken_bed(int threads, int steps_per_phase) {
 TEST(Determinism, StrawBedAndMixtureGiveTheSameBitsOnOneTwoAndThreeThreads) {
   constexpr int steps = 1500;  // per phase: 12 ms of shaking (dt 8.2 µs), then 12 ms with grain
   const BedTrace one = shaken_bed(1, steps);
-  // The scene is what the test claims (as written: 72 straws, 648 nodes, 261 rebuilds, 417
-  // segment pairs within the skin, 16 kernels, 6 kernel–segment pairs at the end): many
+  // The scene is what the test claims (as written: 72 straws, 648 nodes, 89 rebuilds, 1 620
+  // segment pairs within the skin, 16 kernels, 35 kernel–segment pairs at the end; with the
+  // engine's 0.4 mm skin before the experiment's 1.2 mm, 261 rebuilds, 417 and 6 pairs): many
   // rebuilds, straw on straw and grain on straw.
   EXPECT_EQ(one.straws, 72u);
-  EXPECT_GT(one.rebuilds, 100u);
+  EXPECT_GT(one.rebuilds, 50u);
   EXPECT_GT(one.segment_pairs, 300u);
   EXPECT_GT(one.spheres_released, 10u);
   EXPECT_GT(one.grain_on_straw, 0u);
