@@ -18,7 +18,7 @@ winnow_target_defaults(winnow-bench)
 # The CPU time of each engine thread over the timed steps of (b) or (c): the split of the work
 # between threads, which a loaded machine disturbs less than a two-thread wall time.
 add_executable(winnow-thread-balance src/thread_balance.cpp)
-target_link_libraries(winnow-thread-balance PRIVATE winnow::engine winnow::experiment CLI11::CLI11)
+target_link_libraries(winnow-thread-balance PRIVATE winnow::engine winnow::experiment winnow::config winnow::checkpoint CLI11::CLI11)
 winnow_target_defaults(winnow-thread-balance)
 
 # What a checkpoint of an experiment costs (bytes, gather, write, read, resume): README "Checkpoints".

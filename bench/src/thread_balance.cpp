@@ -8,6 +8,11 @@
 //
 // usage: winnow-thread-balance [--threads 2] [--box 0.2] [--settle-steps 12150]
 //                              [--steps 5000] [--grain]
+//        winnow-thread-balance --experiment FILE --checkpoint CKPT [--threads 2] [--steps 5000]
+// The second form times the steps of a real run from where its checkpoint was taken (winnow-run
+// --checkpoint; any phase: a settled bed, the agitation, the separation with the kernels in).
+#include "winnow/archive/checkpoint.hpp"
+#include "winnow/config/experiment_json.hpp"
 #include "winnow/engine/simulation.hpp"
 #include "winnow/experiment/experiment.hpp"
 
@@ -18,7 +23,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iostream>
 #include <map>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace {
@@ -65,32 +74,59 @@ int main(int argc, char** argv) {
   app.add_option("--settle-steps", settle_steps, "steps with the box still (not timed; 12150 = 0.1 s)");
   app.add_option("--steps", steps, "timed steps of shaking");
   app.add_flag("--grain", grain, "release the grain layer first: workload (c)");
+  std::string experiment_file, checkpoint_file;
+  auto* from = app.add_option("--experiment", experiment_file, "experiment JSON of a run (winnow-run's scenario)");
+  app.add_option("--checkpoint", checkpoint_file, "that run's checkpoint: time the steps from there instead")->needs(from);
+  from->needs("--checkpoint");
   CLI11_PARSE(app, argc, argv);
 
-  experiment::ExperimentConfig config = *experiment::preset("default");
-  config.crop.straw_segments = 8;
-  config.settings.box_length_x_m = box_m;
-  config.settings.box_length_y_m = box_m;
-  config.settings.threads = threads;
-  engine::Simulation sim(experiment::initial_scene(experiment::validate(config).value()));
   Null observer;
-  sim.run(settle_steps, observer);
-  engine::OscillationSettings shaking;
-  shaking.amplitude_m = config.settings.amplitude_m;
-  shaking.frequency_hz = config.settings.frequency_hz;
-  sim.set_oscillation(shaking);
-  sim.run(100, observer);  // warm-up, as winnow-bench
-  if (grain) {
-    sim.add_spheres(experiment::grain_release(config, sim.highest_straw_point_m(), sim.box_velocity_m_per_s()));
+  char built_workload[64];
+  std::snprintf(built_workload, sizeof built_workload, "(%c), box %g m", grain ? 'c' : 'b', box_m);
+  std::string workload = built_workload;
+  auto scene = [&]() -> engine::Simulation {
+    if (!checkpoint_file.empty()) {
+      std::ifstream in(experiment_file);
+      if (!in) throw std::runtime_error("cannot open " + experiment_file);
+      nlohmann::json document = nlohmann::json::parse(in);
+      document["settings"]["threads"] = threads;
+      workload = "checkpoint " + checkpoint_file;
+      return experiment::simulation_at_checkpoint(config::experiment_from_json(document),
+                                                  archive::read_checkpoint(checkpoint_file));
+    }
+    experiment::ExperimentConfig config = *experiment::preset("default");
+    config.crop.straw_segments = 8;
+    config.settings.box_length_x_m = box_m;
+    config.settings.box_length_y_m = box_m;
+    config.settings.threads = threads;
+    engine::Simulation sim(experiment::initial_scene(experiment::validate(config).value()));
+    sim.run(settle_steps, observer);
+    engine::OscillationSettings shaking;
+    shaking.amplitude_m = config.settings.amplitude_m;
+    shaking.frequency_hz = config.settings.frequency_hz;
+    sim.set_oscillation(shaking);
+    sim.run(100, observer);  // warm-up, as winnow-bench
+    if (grain) {
+      sim.add_spheres(experiment::grain_release(config, sim.highest_straw_point_m(), sim.box_velocity_m_per_s()));
+    }
+    return sim;
+  };
+  std::optional<engine::Simulation> built;
+  try {
+    built.emplace(scene());
+  } catch (const std::exception& e) {
+    std::cerr << "winnow-thread-balance: " << e.what() << "\n";
+    return 2;
   }
+  engine::Simulation& sim = *built;
   const std::uint64_t rebuilds0 = sim.neighbour_rebuild_count();
   const std::map<int, double> cpu0 = thread_cpu_s();
   const auto wall0 = std::chrono::steady_clock::now();
   sim.run(steps, observer);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const std::map<int, double> cpu1 = thread_cpu_s();
-  std::printf("workload (%c), box %g m, %zu nodes, %zu spheres, threads %d: %llu timed steps, %llu rebuilds, wall %.2f s\n",
-              grain ? 'c' : 'b', box_m, sim.straw_node_positions().size(), sim.sphere_count(), threads,
+  std::printf("workload %s, %zu nodes, %zu spheres, threads %d: %llu timed steps, %llu rebuilds, wall %.2f s\n",
+              workload.c_str(), sim.straw_node_positions().size(), sim.sphere_count(), threads,
               static_cast<unsigned long long>(steps), static_cast<unsigned long long>(sim.neighbour_rebuild_count() - rebuilds0),
               wall_s);
   double sum = 0.0, most = 0.0;

@@ -168,6 +168,27 @@ CheckpointSummary check_checkpoint(const ValidExperiment& checked, const engine:
   return {run.cursor.phase, checkpoint.scalar<std::uint64_t>("engine.steps"), checkpoint.scalar<double>("engine.time_s")};
 }
 
+namespace {
+
+// The bodies the original had (the kernels once released), then their state.
+engine::Simulation restored_simulation(engine::SimulationConfig scene, const ExperimentConfig& config, const RunState& run,
+                                       const engine::StateRecord& checkpoint) {
+  engine::Simulation sim(std::move(scene));
+  if (run.cursor.phase == Phase::separating) {
+    sim.add_spheres(grain_release(config, run.release_top_m, run.release_box_velocity_m_per_s));
+  }
+  sim.restore(checkpoint);
+  return sim;
+}
+
+}  // namespace
+
+engine::Simulation simulation_at_checkpoint(const ValidExperiment& checked, const engine::StateRecord& checkpoint) {
+  const RunState run = get_run_state(checkpoint, checked);
+  check_cursor(run, phase_units(checked.settings(), time_step(checked).dt_s));
+  return restored_simulation(initial_scene(checked), checked, run, checkpoint);
+}
+
 ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserver& observer, std::stop_token stop,
                                 const engine::StateRecord* resume_from) {
   const ExperimentConfig& config = checked;
@@ -193,18 +214,12 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   result.dt_s = dt;
   result.time_step = time_step(checked);
 
-  engine::Simulation sim(std::move(sim_config));
+  engine::Simulation sim = resume_from ? restored_simulation(std::move(sim_config), config, run, *resume_from)
+                                       : engine::Simulation(std::move(sim_config));
   PassCounter counter(run.release_time_s, end_on_tilt);
   counter.straw_passed = std::move(result.straw_passed);
   counter.set_grain_mass_kg(run.grain_mass_kg);
-  std::vector<engine::SphereSpec> grains;
   if (resume_from) {
-    // The bodies the original had (the kernels once released), then their state.
-    if (cur.phase == Phase::separating) {
-      grains = grain_release(config, run.release_top_m, run.release_box_velocity_m_per_s);
-      sim.add_spheres(grains);
-    }
-    sim.restore(*resume_from);
     if (!result.curve.empty()) observer.on_samples(result.curve);
     for (const engine::Snapshot& snap : run.snapshots) observer.on_snapshot(snap);
   } else {
@@ -316,7 +331,8 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
     const double top = sim.highest_straw_point_m();
     run.release_top_m = std::isfinite(top) ? top : 0.0;
     run.release_box_velocity_m_per_s = sim.box_velocity_m_per_s();
-    grains = grain_release(config, run.release_top_m, run.release_box_velocity_m_per_s);
+    const std::vector<engine::SphereSpec> grains =
+        grain_release(config, run.release_top_m, run.release_box_velocity_m_per_s);
     for (const auto& g : grains) result.released_grain_mass_kg += g.mass_kg;
     result.grain_count = grains.size();
     sim.add_spheres(grains);

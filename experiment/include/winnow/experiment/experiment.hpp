@@ -8,6 +8,7 @@
 
 #include "winnow/engine/config.hpp"
 #include "winnow/engine/observer.hpp"
+#include "winnow/engine/simulation.hpp"
 #include "winnow/engine/state_record.hpp"
 #include "winnow/experiment/straw_pass.hpp"
 
@@ -352,6 +353,13 @@ struct CheckpointSummary {
 /// every config field but settings.threads, the run's own fields); throws engine::InvalidState
 /// naming what differs or is damaged. The engine's part is checked when run_experiment restores it.
 [[nodiscard]] CheckpointSummary check_checkpoint(const ValidExperiment& checked, const engine::StateRecord& checkpoint);
+
+/// The engine simulation a checkpoint of run_experiment resumes (the scene rebuilt from the
+/// config, the kernels released again when it was taken after the release, then its state):
+/// for benchmarks and probes of a real bed at any phase (winnow-thread-balance --resume). Throws
+/// engine::InvalidState as check_checkpoint does, or for an engine part that does not fit.
+[[nodiscard]] engine::Simulation simulation_at_checkpoint(const ValidExperiment& checked,
+                                                          const engine::StateRecord& checkpoint);
 
 /// Runs the whole experiment (checked by validate(); `validate(config).value()` throws
 /// engine::InvalidConfig when it is not). Returns early with cancelled = true when stop is
