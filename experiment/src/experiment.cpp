@@ -160,11 +160,17 @@ void check_cursor(const RunState& run, const PhaseUnits& u) {
   }
 }
 
+// A checkpoint's run state, read and checked against this experiment's phases.
+RunState checked_run_state(const ValidExperiment& checked, const engine::StateRecord& checkpoint) {
+  RunState run = get_run_state(checkpoint, checked);
+  check_cursor(run, phase_units(checked.settings(), time_step(checked).dt_s));
+  return run;
+}
+
 }  // namespace
 
 CheckpointSummary check_checkpoint(const ValidExperiment& checked, const engine::StateRecord& checkpoint) {
-  const RunState run = get_run_state(checkpoint, checked);
-  check_cursor(run, phase_units(checked.settings(), time_step(checked).dt_s));
+  const RunState run = checked_run_state(checked, checkpoint);
   return {run.cursor.phase, checkpoint.scalar<std::uint64_t>("engine.steps"), checkpoint.scalar<double>("engine.time_s")};
 }
 
@@ -184,8 +190,7 @@ engine::Simulation restored_simulation(engine::SimulationConfig scene, const Exp
 }  // namespace
 
 engine::Simulation simulation_at_checkpoint(const ValidExperiment& checked, const engine::StateRecord& checkpoint) {
-  const RunState run = get_run_state(checkpoint, checked);
-  check_cursor(run, phase_units(checked.settings(), time_step(checked).dt_s));
+  const RunState run = checked_run_state(checked, checkpoint);
   return restored_simulation(initial_scene(checked), checked, run, checkpoint);
 }
 
@@ -204,8 +209,7 @@ ExperimentResult run_experiment(const ValidExperiment& checked, ExperimentObserv
   // holds both, run_state.hpp).
   RunState run;
   if (resume_from) {
-    run = get_run_state(*resume_from, config);
-    check_cursor(run, units);
+    run = checked_run_state(checked, *resume_from);
   }
   ExperimentResult& result = run.result;
   RunCursor& cur = run.cursor;

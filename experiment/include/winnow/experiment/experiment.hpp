@@ -356,7 +356,7 @@ struct CheckpointSummary {
 
 /// The engine simulation a checkpoint of run_experiment resumes (the scene rebuilt from the
 /// config, the kernels released again when it was taken after the release, then its state):
-/// for benchmarks and probes of a real bed at any phase (winnow-thread-balance --resume). Throws
+/// for benchmarks and probes of a real bed at any phase (winnow-thread-balance --experiment F --checkpoint C). Throws
 /// engine::InvalidState as check_checkpoint does, or for an engine part that does not fit.
 [[nodiscard]] engine::Simulation simulation_at_checkpoint(const ValidExperiment& checked,
                                                           const engine::StateRecord& checkpoint);
